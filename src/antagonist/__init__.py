@@ -1,0 +1,87 @@
+"""antagonist: joints driven by antagonistic Hill-type muscles.
+
+Implements the plant, the static analysis and (in later modules) the simulation and the
+bio-inspired controller of "Physiologically based control laws featuring antagonistic
+muscle co-activation for stable compliant joint drives". Conventions and every deviation
+from the printed paper are documented in ``docs/model.md``.
+
+Quick start::
+
+    >>> import antagonist as ag
+    >>> plant = ag.preset("calibrated")
+    >>> round(ag.joint_stiffness(plant, -0.4, 0.0, 1.0, 0.979), 2)
+    16.21
+"""
+
+from .calibration import METRICS, CalibrationResult, calibrate, max_stiffness, max_viscosity
+from .constants import MuscleConstants, PlantConstants
+from .equilibrium import (
+    Equilibrium,
+    StiffnessRange,
+    solve_coactivation,
+    solve_equilibrium,
+    stiffness_range,
+)
+from .errors import AntagonistError, SimulationError, ValidationError
+from .joint import (
+    angular_acceleration,
+    gravity_torque,
+    joint_stiffness,
+    joint_viscosity,
+    limit_torque,
+    muscle_forces,
+    net_torque,
+)
+from .muscle import (
+    force_length_active,
+    force_length_active_slope,
+    force_length_passive,
+    force_length_passive_slope,
+    force_velocity,
+    force_velocity_slope,
+)
+from .parameters import JointParams, LimitParams, MuscleParams, PlantParams, replace_path
+from .presets import PRESETS, preset
+from .stability import Linearization, linearize
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "METRICS",
+    "PRESETS",
+    "AntagonistError",
+    "CalibrationResult",
+    "Equilibrium",
+    "JointParams",
+    "LimitParams",
+    "Linearization",
+    "MuscleConstants",
+    "MuscleParams",
+    "PlantConstants",
+    "PlantParams",
+    "SimulationError",
+    "StiffnessRange",
+    "ValidationError",
+    "angular_acceleration",
+    "calibrate",
+    "force_length_active",
+    "force_length_active_slope",
+    "force_length_passive",
+    "force_length_passive_slope",
+    "force_velocity",
+    "force_velocity_slope",
+    "gravity_torque",
+    "joint_stiffness",
+    "joint_viscosity",
+    "limit_torque",
+    "linearize",
+    "max_stiffness",
+    "max_viscosity",
+    "muscle_forces",
+    "net_torque",
+    "preset",
+    "replace_path",
+    "solve_coactivation",
+    "solve_equilibrium",
+    "stiffness_range",
+]
