@@ -16,9 +16,7 @@ def run_json(capsys, *argv):
 
 @pytest.mark.parametrize(("a1", "a2"), [(0, 0.215), (0.5, 0.597), (1, 0.979)])
 def test_equilibrium_reproduces_table3(capsys, a1, a2):
-    out = run_json(
-        capsys, "equilibrium", "--alpha", "-0.4", "--a1", str(a1), "--load-force", "-15", "--load-mass", "3"
-    )
+    out = run_json(capsys, "equilibrium", "--alpha", "-0.4", "--a1", str(a1), "--load-force", "-15", "--load-mass", "3")
     assert out["a2"] == pytest.approx(a2, abs=0.002)
     assert out["feasible"] is True
     assert out["stable"] is True

@@ -97,7 +97,5 @@ def test_stiffness_range_bounds_every_balancing_pair(paper, rng):
                 assert sr.k_min[i] - 1e-9 <= eq.stiffness <= sr.k_max[i] + 1e-9
     # Infeasible angles: no a1 in [0, 1] gives a feasible a2.
     for i in np.flatnonzero(~sr.feasible):
-        assert not any(
-            ag.solve_equilibrium(paper, alpha[i], a1=a1, **LOAD).feasible for a1 in np.linspace(0, 1, 101)
-        )
+        assert not any(ag.solve_equilibrium(paper, alpha[i], a1=a1, **LOAD).feasible for a1 in np.linspace(0, 1, 101))
         assert np.isnan(sr.k_min[i])

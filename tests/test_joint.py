@@ -55,13 +55,9 @@ def test_closed_forms_match_finite_differences(name, rng):
     # while the kink margins above (1e-5 m in dL, i.e. > r h) keep every stencil on one piece.
     h = 1e-4
     k = ag.joint_stiffness(plant, alpha, omega, a1, a2)
-    k_fd = -(
-        ag.net_torque(plant, alpha + h, omega, a1, a2) - ag.net_torque(plant, alpha - h, omega, a1, a2)
-    ) / (2 * h)
+    k_fd = -(ag.net_torque(plant, alpha + h, omega, a1, a2) - ag.net_torque(plant, alpha - h, omega, a1, a2)) / (2 * h)
     b = ag.joint_viscosity(plant, alpha, omega, a1, a2)
-    b_fd = -(
-        ag.net_torque(plant, alpha, omega + h, a1, a2) - ag.net_torque(plant, alpha, omega - h, a1, a2)
-    ) / (2 * h)
+    b_fd = -(ag.net_torque(plant, alpha, omega + h, a1, a2) - ag.net_torque(plant, alpha, omega - h, a1, a2)) / (2 * h)
     # The floor of 1e-3 Nm/rad (Nms/rad) keeps "relative" meaningful where K or B nears 0.
     assert np.max(np.abs(k - k_fd) / np.maximum(np.abs(k), 1e-3)) < 1e-6
     assert np.max(np.abs(b - b_fd) / np.maximum(np.abs(b), 1e-3)) < 1e-6

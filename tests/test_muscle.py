@@ -62,9 +62,7 @@ def test_length_slopes_match_finite_difference(dl):
     fd = (ag.force_length_active(dl + h, 0.08) - ag.force_length_active(dl - h, 0.08)) / (2 * h)
     assert ag.force_length_active_slope(dl, 0.08) == pytest.approx(fd, rel=1e-6)
     if dl > 0:
-        fd = (ag.force_length_passive(dl + h, 2.0, 0.14) - ag.force_length_passive(dl - h, 2.0, 0.14)) / (
-            2 * h
-        )
+        fd = (ag.force_length_passive(dl + h, 2.0, 0.14) - ag.force_length_passive(dl - h, 2.0, 0.14)) / (2 * h)
         assert ag.force_length_passive_slope(dl, 2.0, 0.14) == pytest.approx(fd, rel=1e-6)
 
 

@@ -51,9 +51,7 @@ def test_presets(paper, calibrated):
     assert calibrated.extensor.v_max == pytest.approx(9.26, abs=0.01)
     # Nothing else differs.
     assert calibrated.replace({"extensor.v_max": 150.0, "flexor.v_max": 150.0}) == paper
-    with pytest.raises(
-        ag.ValidationError, match="params: unknown preset 'fast'; choose one of: paper, calibrated"
-    ):
+    with pytest.raises(ag.ValidationError, match="params: unknown preset 'fast'; choose one of: paper, calibrated"):
         ag.preset("fast")
 
 

@@ -13,6 +13,8 @@ Quick start::
     16.21
 """
 
+from .activation import ActivationSchedule
+from .bundled import bundled_scenario, bundled_scenarios
 from .calibration import METRICS, CalibrationResult, calibrate, max_stiffness, max_viscosity
 from .constants import MuscleConstants, PlantConstants
 from .equilibrium import (
@@ -31,7 +33,9 @@ from .joint import (
     limit_torque,
     muscle_forces,
     net_torque,
+    potential_energy,
 )
+from .loads import LoadMass, Obstacle, SineTorque, TipForce, TorquePulses, TorqueStep
 from .muscle import (
     force_length_active,
     force_length_active_slope,
@@ -42,6 +46,9 @@ from .muscle import (
 )
 from .parameters import JointParams, LimitParams, MuscleParams, PlantParams, replace_path
 from .presets import PRESETS, preset
+from .results import RunSummary, SimulationResult
+from .scenario import InitialState, OutputOptions, Scenario, SolverOptions, load_scenario
+from .simulation import simulate
 from .stability import Linearization, linearize
 
 __version__ = "0.1.0"
@@ -49,20 +56,35 @@ __version__ = "0.1.0"
 __all__ = [
     "METRICS",
     "PRESETS",
+    "ActivationSchedule",
     "AntagonistError",
     "CalibrationResult",
     "Equilibrium",
+    "InitialState",
     "JointParams",
     "LimitParams",
     "Linearization",
+    "LoadMass",
     "MuscleConstants",
     "MuscleParams",
+    "Obstacle",
+    "OutputOptions",
     "PlantConstants",
     "PlantParams",
+    "RunSummary",
+    "Scenario",
     "SimulationError",
+    "SimulationResult",
+    "SineTorque",
+    "SolverOptions",
     "StiffnessRange",
+    "TipForce",
+    "TorquePulses",
+    "TorqueStep",
     "ValidationError",
     "angular_acceleration",
+    "bundled_scenario",
+    "bundled_scenarios",
     "calibrate",
     "force_length_active",
     "force_length_active_slope",
@@ -75,12 +97,15 @@ __all__ = [
     "joint_viscosity",
     "limit_torque",
     "linearize",
+    "load_scenario",
     "max_stiffness",
     "max_viscosity",
     "muscle_forces",
     "net_torque",
+    "potential_energy",
     "preset",
     "replace_path",
+    "simulate",
     "solve_coactivation",
     "solve_equilibrium",
     "stiffness_range",

@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 from collections.abc import Callable, Sequence
 
@@ -87,9 +88,7 @@ def _build_parser() -> argparse.ArgumentParser:
         "omega -> 0-) and 'viscosity' is null.",
     )
     p.add_argument("--alpha", type=_ANGLE, required=True, help="joint angle [rad], 0 = horizontal")
-    p.add_argument(
-        "--omega", type=_number(Bounds(), "rad/s"), default=0.0, help="angular velocity [rad/s] (default 0)"
-    )
+    p.add_argument("--omega", type=_number(Bounds(), "rad/s"), default=0.0, help="angular velocity [rad/s] (default 0)")
     p.add_argument("--a1", type=_ACTIVATION, required=True, help="extensor (M1) activation in [0, 1]")
     p.add_argument("--a2", type=_ACTIVATION, required=True, help="flexor (M2) activation in [0, 1]")
     _add_params(p)
@@ -126,6 +125,26 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     _add_params(p)
     p.set_defaults(run=_cmd_equilibrium)
+
+    p = sub.add_parser(
+        "run",
+        help="simulate a scenario file; write CSV, JSON and a figure",
+        description="Simulate the scenario in a TOML file (format: docs/scenarios.md) or a "
+        "shipped scenario by name (e.g. fig3-high). Writes DIR/NAME.csv (every signal, SI "
+        "units), DIR/NAME.json (units, solver info, summary) and DIR/NAME.png (alpha(t) and "
+        "K(t)), then prints a summary.",
+    )
+    p.add_argument("scenario", metavar="SCENARIO", help="a scenario TOML file, or the name of a shipped one")
+    p.add_argument("--out", default="results", metavar="DIR", help="output directory (default: %(default)s)")
+    p.add_argument(
+        "--params",
+        default=None,
+        metavar="PRESET",
+        help="parameter preset replacing the file's params.preset (paper or calibrated)",
+    )
+    p.add_argument("--no-figure", action="store_true", help="do not draw the PNG")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.set_defaults(run=_cmd_run)
     return parser
 
 
@@ -280,12 +299,57 @@ def _cmd_equilibrium(args) -> int:
     return 0
 
 
+def _resolve_scenario(text: str):
+    from pathlib import Path
+
+    from .bundled import bundled_scenario
+
+    path = Path(text)
+    if path.suffix == ".toml" or path.exists() or "/" in text:
+        return path
+    return bundled_scenario(text)
+
+
+def _cmd_run(args) -> int:
+    from pathlib import Path
+
+    from .plotting import plot_time_series, save_figure
+    from .presets import PRESETS
+    from .scenario import load_scenario
+    from .simulation import simulate
+
+    if args.params is not None and args.params not in PRESETS:
+        raise ValidationError("--params", f"unknown preset {args.params!r}; choose one of: {', '.join(PRESETS)}")
+    scenario = load_scenario(_resolve_scenario(args.scenario), params=args.params)
+    result = simulate(scenario)
+    out = Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise ValidationError("--out", f"cannot create the output directory ({err})") from None
+    written = [result.to_csv(out / f"{scenario.name}.csv"), result.write_metadata(out / f"{scenario.name}.json")]
+    if not args.no_figure:
+        title = f"{scenario.name} ({scenario.params_label})"
+        axes = plot_time_series(result, title=title)
+        written += save_figure(axes[0].figure, out / f"{scenario.name}.png")
+    summary = result.summary()
+    if args.json:
+        print(json.dumps(_clean({**summary.as_dict(), "files": [str(p) for p in written]}), indent=2))
+    else:
+        print(summary.text())
+        print("  wrote           " + ", ".join(str(p) for p in written))
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     parser = _build_parser()
     args = parser.parse_args(argv)
     try:
         return args.run(args)
+    except BrokenPipeError:  # output piped into e.g. `head`, which stopped reading
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - silence the flush at exit
+        return EXIT_FAILURE
     except ValidationError as err:
         print(f"{parser.prog} {args.command}: error: {err}", file=sys.stderr)
         return EXIT_USAGE

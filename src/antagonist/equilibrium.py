@@ -239,9 +239,7 @@ class StiffnessRange:
     a_max: np.ndarray
 
 
-def stiffness_range(
-    plant: PlantParams, alpha, *, load_force: float = 0.0, load_mass: float = 0.0
-) -> StiffnessRange:
+def stiffness_range(plant: PlantParams, alpha, *, load_force: float = 0.0, load_mass: float = 0.0) -> StiffnessRange:
     """The range of joint stiffness reachable at each angle while holding it under a load.
 
     Parameters
@@ -283,6 +281,4 @@ def stiffness_range(
     k_max = np.where(feasible, take(k_hi, i_hi[..., None], -1)[..., 0], np.nan)
     a_min = np.where(feasible[..., None], take(pts, i_lo[..., None, None], -2)[..., 0, :], np.nan)
     a_max = np.where(feasible[..., None], take(pts, i_hi[..., None, None], -2)[..., 0, :], np.nan)
-    return StiffnessRange(
-        alpha=b.alpha, feasible=feasible, k_min=k_min, k_max=k_max, a_min=a_min, a_max=a_max
-    )
+    return StiffnessRange(alpha=b.alpha, feasible=feasible, k_min=k_min, k_max=k_max, a_min=a_min, a_max=a_max)

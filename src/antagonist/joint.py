@@ -24,6 +24,7 @@ from ._jit import kernel
 from .muscle import (
     force_length_active_kernel,
     force_length_active_slope_kernel,
+    force_length_passive_integral_kernel,
     force_length_passive_kernel,
     force_length_passive_slope_kernel,
     force_velocity_kernel,
@@ -40,6 +41,7 @@ __all__ = [
     "limit_torque",
     "muscle_forces",
     "net_torque",
+    "potential_energy",
 ]
 
 
@@ -56,9 +58,7 @@ def muscle_force_kernel(delta_l, v, a, m):
 @kernel
 def muscle_force_length_slope_kernel(delta_l, v, a, m):
     """dF/dΔL [N/m] of one muscle at fixed velocity and activation."""
-    active = force_length_active_slope_kernel(delta_l, m.w_l0) * force_velocity_kernel(
-        v, m.v_max, m.n_n, m.k_v
-    )
+    active = force_length_active_slope_kernel(delta_l, m.w_l0) * force_velocity_kernel(v, m.v_max, m.n_n, m.k_v)
     return (active * a + force_length_passive_slope_kernel(delta_l, m.k_p, m.p_l0)) * m.f_max
 
 
@@ -113,6 +113,19 @@ def gravity_torque_kernel(alpha, pc):
 
 
 @kernel
+def potential_energy_kernel(alpha, pc):
+    """Gravitational plus passive elastic energy [J], zero at α = 0 with slack muscles.
+
+    −dU/dα equals the conservative torques of (7): the passive muscle torque minus τ_G.
+    """
+    r = pc.r
+    m1, m2 = pc.extensor, pc.flexor
+    elastic = m1.f_max * force_length_passive_integral_kernel(m1.l_off + r * alpha, m1.k_p, m1.p_l0)
+    elastic += m2.f_max * force_length_passive_integral_kernel(m2.l_off - r * alpha, m2.k_p, m2.p_l0)
+    return pc.gravity_moment * math.sin(alpha) + elastic
+
+
+@kernel
 def limit_torque_kernel(alpha, omega, pc):
     """Torque of the hard stops [Nm] (positive = flexion); 0 inside the working range."""
     if pc.limits_on == 0.0:
@@ -132,7 +145,7 @@ def angular_acceleration_kernel(alpha, omega, a1, a2, tau_load, pc):
 
 
 # Quantities the vectorised evaluator knows; ``extra`` is the viscosity side or τ_L.
-_TORQUE, _STIFFNESS, _VISCOSITY, _FORCE_1, _FORCE_2, _GRAVITY, _LIMIT, _ACCELERATION = range(8)
+_TORQUE, _STIFFNESS, _VISCOSITY, _FORCE_1, _FORCE_2, _GRAVITY, _LIMIT, _ACCELERATION, _POTENTIAL = range(9)
 
 
 @kernel
@@ -154,6 +167,8 @@ def _evaluate(quantity, alpha, omega, a1, a2, extra, pc, out):
             out[i] = gravity_torque_kernel(x, pc)
         elif quantity == _LIMIT:
             out[i] = limit_torque_kernel(x, w, pc)
+        elif quantity == _POTENTIAL:
+            out[i] = potential_energy_kernel(x, pc)
         else:
             out[i] = angular_acceleration_kernel(x, w, a1[i], a2[i], extra[i], pc)
 
@@ -277,3 +292,12 @@ def angular_acceleration(plant, alpha, omega, a1, a2, load_torque=0.0, load_mass
     check_number("load_mass", load_mass, Bounds(ge=0.0), "kg")
     tau_l = check_array("load_torque", load_torque, _ANY, "Nm")
     return _vectorized(_ACCELERATION, plant, alpha, omega, a1, a2, extra=tau_l, load_mass=load_mass)
+
+
+def potential_energy(plant, alpha, load_mass=0.0):
+    """Potential energy [J]: gravitational ((m l/2 + M_L l) g sin α) plus passive elastic.
+
+    The elastic part is Σ F_max,i ∫ F_Lp dΔL_i; with no activation, no viscosity and no
+    stops, kinetic plus potential energy is conserved by (7).
+    """
+    return _vectorized(_POTENTIAL, plant, alpha, load_mass=load_mass)

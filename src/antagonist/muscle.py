@@ -22,6 +22,7 @@ __all__ = [
     "force_length_active_slope",
     "force_length_active_slope_kernel",
     "force_length_passive",
+    "force_length_passive_integral_kernel",
     "force_length_passive_kernel",
     "force_length_passive_slope",
     "force_length_passive_slope_kernel",
@@ -86,6 +87,14 @@ def force_length_passive_kernel(delta_l, k_p, p_l0):
     if delta_l >= 0.0:
         x = delta_l / p_l0
         return k_p * x * x
+    return 0.0
+
+
+@kernel
+def force_length_passive_integral_kernel(delta_l, k_p, p_l0):
+    """∫ F_Lp dΔL from 0 [m]: K_p ΔL³ / (3 p_L0²) for ΔL >= 0, else 0 (the passive elastic energy / F_max)."""
+    if delta_l >= 0.0:
+        return k_p * delta_l**3 / (3.0 * p_l0 * p_l0)
     return 0.0
 
 

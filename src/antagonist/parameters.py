@@ -19,12 +19,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 from .constants import MuscleConstants, PlantConstants
 from .errors import ValidationError
-from .validation import Bounds, check_number
+from .validation import Bounds, Validated, check_number, param
 
 __all__ = [
     "JointParams",
@@ -40,59 +40,15 @@ _POSITIVE = Bounds(gt=0.0)
 _NON_NEGATIVE = Bounds(ge=0.0)
 
 
-def param(
-    default=dataclasses.MISSING,
-    *,
-    unit: str = "",
-    source: str = "",
-    doc: str = "",
-    bounds: Bounds | None = None,
-):
-    """A dataclass field with its unit, source and allowed range in the metadata."""
-    meta = {"unit": unit, "source": source, "doc": doc, "bounds": bounds}
-    return field(default=default, metadata=meta)
-
-
-class _Validated:
-    """Mixin: validate and normalise every field after construction.
-
-    Float fields (those with ``bounds`` metadata or annotated ``float``) are checked
-    with :func:`~antagonist.validation.check_number` and stored as ``float``; bool
-    fields must be bools; nested parameter fields must be instances of their class.
-    """
-
-    def __post_init__(self):
-        owner = type(self).__name__
-        for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            key = f"{owner}.{f.name}"
-            if f.type in ("float", float):
-                value = check_number(key, value, f.metadata.get("bounds"), f.metadata.get("unit", ""))
-            elif f.type in ("bool", bool):
-                if not isinstance(value, bool):
-                    raise ValidationError(key, f"must be true or false, got {value!r}")
-            else:
-                cls = _FIELD_CLASSES.get(f.type)
-                if cls is not None and not isinstance(value, cls):
-                    raise ValidationError(key, f"must be a {cls.__name__}, got {value!r}")
-            object.__setattr__(self, f.name, value)
-        self._check()
-
-    def _check(self):
-        """Cross-field checks; overridden where needed."""
-
-
 @dataclass(frozen=True)
-class MuscleParams(_Validated):
+class MuscleParams(Validated):
     """A Hill-type muscle, eqs. (2)-(5); values of Table 2.
 
     Eq. (2): F = (F_La(ΔL) · F_V(V) · a + F_Lp(ΔL)) · F_max.
     """
 
     l_off: float = param(unit="m", source="Table 2", doc="pre-stretch L_off", bounds=Bounds(gt=-1.0, lt=1.0))
-    w_l0: float = param(
-        unit="m", source="Table 2", doc="half width of the active F-L curve", bounds=_POSITIVE
-    )
+    w_l0: float = param(unit="m", source="Table 2", doc="half width of the active F-L curve", bounds=_POSITIVE)
     f_max: float = param(unit="N", source="Table 2", doc="maximal isometric force", bounds=_POSITIVE)
     k_p: float = param(unit="", source="Table 2", doc="passive curve constant K_p", bounds=_NON_NEGATIVE)
     p_l0: float = param(unit="m", source="Table 2", doc="passive length scaling factor", bounds=_POSITIVE)
@@ -103,13 +59,11 @@ class MuscleParams(_Validated):
     k_v: float = param(unit="", source="Table 2", doc="curvature constant of the F-V curve", bounds=_POSITIVE)
 
     def constants(self) -> MuscleConstants:
-        return MuscleConstants(
-            self.l_off, self.w_l0, self.f_max, self.k_p, self.p_l0, self.v_max, self.n_n, self.k_v
-        )
+        return MuscleConstants(self.l_off, self.w_l0, self.f_max, self.k_p, self.p_l0, self.v_max, self.n_n, self.k_v)
 
 
 @dataclass(frozen=True)
-class LimitParams(_Validated):
+class LimitParams(Validated):
     """Hard stops at the ends of the working range (MODEL.md 1; not in the paper).
 
     Outside [alpha_min, alpha_max] a unilateral spring-damper pushes the lever back:
@@ -128,7 +82,7 @@ class LimitParams(_Validated):
 
 
 @dataclass(frozen=True)
-class JointParams(_Validated):
+class JointParams(Validated):
     """The lever on a pulley, Table 1 and section 2.1.
 
     Angle α = 0 with the lever horizontal, positive = flexion (up).
@@ -144,9 +98,7 @@ class JointParams(_Validated):
     )
     mass: float = param(1.5, unit="kg", source="Table 1", doc="lever mass m (at l/2)", bounds=_NON_NEGATIVE)
     length: float = param(0.35, unit="m", source="Table 1", doc="lever length l", bounds=_POSITIVE)
-    g: float = param(
-        9.81, unit="m/s^2", source="section 3", doc="gravitational acceleration", bounds=_NON_NEGATIVE
-    )
+    g: float = param(9.81, unit="m/s^2", source="section 3", doc="gravitational acceleration", bounds=_NON_NEGATIVE)
     gravity: bool = param(True, source="MODEL.md 1", doc="include the gravity torque of eq. (7)")
     alpha_min: float = param(
         -math.pi / 3, unit="rad", source="section 2.1", doc="lower end of the working range", bounds=Bounds()
@@ -165,7 +117,7 @@ class JointParams(_Validated):
 
 
 @dataclass(frozen=True)
-class PlantParams(_Validated):
+class PlantParams(Validated):
     """The whole plant: the joint, the extensor M1 and the flexor M2 (Fig. 1b)."""
 
     joint: JointParams = param(doc="lever, pulley and working range")
@@ -197,13 +149,6 @@ class PlantParams(_Validated):
         for key, value in changes.items():
             out = replace_path(out, key, value)
         return out
-
-
-_FIELD_CLASSES = {
-    "LimitParams": LimitParams,
-    "JointParams": JointParams,
-    "MuscleParams": MuscleParams,
-}
 
 
 def _split(path: str) -> list[str]:
@@ -243,9 +188,7 @@ def replace_path(obj, path: str, value):
             new = rec(current, i + 1)
         elif dataclasses.is_dataclass(current) and not isinstance(value, type(current)):
             first = dataclasses.fields(current)[0].name
-            raise ValidationError(
-                path, f"names a group of parameters; set one of its fields, e.g. '{path}.{first}'"
-            )
+            raise ValidationError(path, f"names a group of parameters; set one of its fields, e.g. '{path}.{first}'")
         else:
             new = value
         try:

@@ -41,9 +41,7 @@ def paper_plant() -> PlantParams:
         alpha_min=WORKING_RANGE[0],
         alpha_max=WORKING_RANGE[1],
     )
-    return PlantParams(
-        joint=joint, extensor=MuscleParams(**TABLE_2["M1"]), flexor=MuscleParams(**TABLE_2["M2"])
-    )
+    return PlantParams(joint=joint, extensor=MuscleParams(**TABLE_2["M1"]), flexor=MuscleParams(**TABLE_2["M2"]))
 
 
 @functools.cache
@@ -63,6 +61,4 @@ def preset(name: str) -> PlantParams:
     try:
         return PRESETS[name]()
     except (KeyError, TypeError):
-        raise ValidationError(
-            "params", f"unknown preset {name!r}; choose one of: {', '.join(PRESETS)}"
-        ) from None
+        raise ValidationError("params", f"unknown preset {name!r}; choose one of: {', '.join(PRESETS)}") from None

@@ -5,14 +5,18 @@ The message format is fixed here once: ``must be <condition> [<unit>], got <valu
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
 import numbers
+import types
+import typing
 
 import numpy as np
 
 from .errors import ValidationError
 
-__all__ = ["Bounds", "check_activation", "check_array", "check_number"]
+__all__ = ["Bounds", "Validated", "check_activation", "check_array", "check_number", "param"]
 
 
 class Bounds:
@@ -107,3 +111,85 @@ UNIT_INTERVAL = Bounds(ge=0.0, le=1.0)
 def check_activation(key: str, value) -> np.ndarray:
     """Check a muscle activation (scalar or array) lies in [0, 1]."""
     return check_array(key, value, UNIT_INTERVAL)
+
+
+def param(
+    default=dataclasses.MISSING,
+    *,
+    unit: str = "",
+    source: str = "",
+    doc: str = "",
+    bounds: Bounds | None = None,
+    choices: tuple[str, ...] | None = None,
+):
+    """A dataclass field carrying its unit, source, allowed range and description.
+
+    :class:`Validated` reads the metadata to check the field at construction;
+    :func:`~antagonist.parameters.describe_fields` reads it to document the class.
+    """
+    meta = {"unit": unit, "source": source, "doc": doc, "bounds": bounds, "choices": choices}
+    return dataclasses.field(default=default, metadata=meta)
+
+
+@functools.cache
+def _hints(cls) -> dict:
+    return typing.get_type_hints(cls)
+
+
+class Validated:
+    """Mixin for frozen dataclasses: check and normalise every field after construction.
+
+    By annotation: ``float`` fields must be finite real numbers within the field's
+    ``bounds`` (ints become floats); ``float | None`` also accepts None; ``bool`` fields
+    must be bools; ``str`` fields must be strings (one of ``choices`` if given);
+    ``tuple[float, ...]`` fields take any sequence of such numbers; fields annotated with
+    a class must hold an instance of it. Errors name ``ClassName.field``. Subclasses add
+    cross-field checks in ``_check``.
+    """
+
+    def __post_init__(self):
+        owner = type(self).__name__
+        hints = _hints(type(self))
+        for f in dataclasses.fields(self):
+            value = _check_field(f"{owner}.{f.name}", getattr(self, f.name), hints[f.name], f.metadata)
+            object.__setattr__(self, f.name, value)
+        self._check()
+
+    def _check(self):
+        """Cross-field checks; overridden where needed."""
+
+
+def _check_field(key: str, value, hint, meta):
+    bounds, unit = meta.get("bounds"), meta.get("unit", "")
+    args = typing.get_args(hint)
+    if isinstance(hint, types.UnionType):
+        if value is None and type(None) in args:
+            return None
+        members = [a for a in args if a is not type(None)]
+        if len(members) > 1:  # a union of classes: any of them
+            if not isinstance(value, tuple(members)):
+                names = " or ".join(m.__name__ for m in members)
+                raise ValidationError(key, f"must be a {names}, got {value!r}")
+            return value
+        (hint,) = members
+    if hint is float:
+        return check_number(key, value, bounds, unit)
+    if hint is bool:
+        if not isinstance(value, bool):
+            raise ValidationError(key, f"must be true or false, got {value!r}")
+        return value
+    if hint is str:
+        choices = meta.get("choices")
+        if not isinstance(value, str) or (choices and value not in choices):
+            allowed = f"one of {', '.join(repr(c) for c in choices)}" if choices else "a string"
+            raise ValidationError(key, f"must be {allowed}, got {value!r}")
+        return value
+    if typing.get_origin(hint) is tuple:
+        item = typing.get_args(hint)[0]
+        what = "numbers" if item is float else f"{item.__name__} objects"
+        if isinstance(value, str | bytes) or not isinstance(value, typing.Sequence | np.ndarray):
+            raise ValidationError(key, f"must be a list of {what}, got {value!r}")
+        return tuple(_check_field(f"{key}[{i}]", v, item, meta) for i, v in enumerate(value))
+    if isinstance(hint, type) and not isinstance(value, hint):
+        raise ValidationError(key, f"must be a {hint.__name__}, got {value!r}")
+    return value

@@ -1,0 +1,283 @@
+"""What a run returns: :class:`SimulationResult`, and its one-screen :class:`RunSummary`."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["SIGNAL_UNITS", "PhaseSummary", "RunSummary", "SimulationResult"]
+
+#: Unit of every recorded signal; per-load torques ``tau_<type>`` are in Nm.
+SIGNAL_UNITS = {
+    "time": "s",
+    "alpha": "rad",
+    "omega": "rad/s",
+    "a1": "",
+    "a2": "",
+    "force_extensor": "N",
+    "force_flexor": "N",
+    "muscle_torque": "Nm",
+    "stiffness": "Nm/rad",
+    "viscosity": "Nms/rad",
+    "gravity_torque": "Nm",
+    "limit_torque": "Nm",
+    "load_torque": "Nm",
+}
+
+#: Band around the target angle used for settling [rad].
+SETTLING_BAND = 0.02
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Samples of one run.
+
+    Attributes
+    ----------
+    time : ndarray, shape (n,)
+        Sample times [s].
+    signals : dict of str to ndarray
+        Every recorded signal, shape (n,) each, in the order of the CSV columns; also
+        reachable as attributes (``result.alpha``) and items (``result["alpha"]``).
+        ``alpha``, ``omega``: the state; ``a1``, ``a2``: activations; ``muscle_torque``:
+        τ (8); ``stiffness``: K (9) at the actual state; ``viscosity``: B at the actual
+        state (the ω -> 0⁺ side where ω = 0); ``gravity_torque``, ``limit_torque``;
+        ``load_torque``: total τ_L, and ``tau_<type>`` per load.
+    units : dict of str to str
+        Unit of each signal.
+    scenario : Scenario
+        What produced it.
+    info : dict
+        Engine, solver statistics, switch times and wall time.
+    """
+
+    time: np.ndarray
+    signals: dict[str, np.ndarray]
+    units: dict[str, str]
+    scenario: Any
+    info: dict = field(default_factory=dict)
+
+    def __getattr__(self, name: str):
+        signals = self.__dict__.get("signals", {})
+        if name in signals:
+            return signals[name]
+        raise AttributeError(f"{type(self).__name__} has no attribute or signal {name!r}")
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.time if name == "time" else self.signals[name]
+
+    @property
+    def names(self) -> list[str]:
+        """Column names: ``time`` then every signal."""
+        return ["time", *self.signals]
+
+    def unit(self, name: str) -> str:
+        return self.units.get(name, "Nm" if name.startswith("tau_") else "")
+
+    def to_dataframe(self):
+        """The samples as a pandas DataFrame indexed by time; units in ``df.attrs["units"]``."""
+        import pandas as pd
+
+        df = pd.DataFrame(self.signals, index=pd.Index(self.time, name="time"))
+        df.attrs["units"] = {name: self.unit(name) for name in self.names}
+        return df
+
+    def to_csv(self, path: str | Path) -> Path:
+        """Write the samples as CSV (header: column names; 12 significant digits).
+
+        The file is written to a temporary name and renamed, so an interrupted write never
+        leaves a half-written file.
+        """
+        path = Path(path)
+        data = np.column_stack([self.time, *self.signals.values()])
+        tmp = path.with_name(path.name + ".part")
+        with open(tmp, "w", encoding="utf-8", newline="\n") as fh:
+            fh.write(",".join(self.names) + "\n")
+            np.savetxt(fh, data, delimiter=",", fmt="%.12g")
+        tmp.replace(path)
+        return path
+
+    def summary(self) -> RunSummary:
+        return RunSummary.of(self)
+
+    def metadata(self) -> dict:
+        """Units, engine information and the summary, JSON-ready."""
+        info = {k: v for k, v in self.info.items() if k != "wall_time"}
+        return {
+            "scenario": self.scenario.name,
+            "description": self.scenario.description,
+            "params": self.scenario.params_label,
+            "units": {n: self.unit(n) for n in self.names},
+            "info": info,
+            "summary": self.summary().as_dict(),
+        }
+
+    def write_metadata(self, path: str | Path) -> Path:
+        path = Path(path)
+        tmp = path.with_name(path.name + ".part")
+        tmp.write_text(json.dumps(_jsonable(self.metadata()), indent=2) + "\n", encoding="utf-8")
+        tmp.replace(path)
+        return path
+
+
+def _jsonable(value):
+    if isinstance(value, dict):
+        return {k: _jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, float | np.floating):
+        return float(value) if math.isfinite(value) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    return value
+
+
+@dataclass(frozen=True)
+class PhaseSummary:
+    """One phase of a run, from one load onset to the next.
+
+    ``settled_at`` is the first time from which |α − α_target| stays within the settling
+    band until the phase ends (None: never); ``peak_deviation`` the largest |α − α_target|.
+    """
+
+    start: float
+    end: float
+    settled_at: float | None
+    peak_deviation: float
+
+
+@dataclass(frozen=True)
+class RunSummary:
+    """The numbers a user wants first from a run."""
+
+    name: str
+    description: str
+    params: str
+    duration: float
+    final_alpha: float
+    final_omega: float
+    alpha_min: float
+    alpha_min_time: float
+    alpha_max: float
+    alpha_max_time: float
+    omega_max_abs: float
+    target: float | None
+    band: float
+    phases: tuple[PhaseSummary, ...]
+    final_swing: float
+    final_swing_window: float
+    limit_contacts: int
+    limit_max_penetration: float
+    limit_contact_time: float
+    stiffness_min: float
+    stiffness_max: float
+    wall_time: float
+
+    @classmethod
+    def of(cls, res: SimulationResult, band: float = SETTLING_BAND) -> RunSummary:
+        sc = res.scenario
+        t, alpha = res.time, res.alpha
+        target = sc.alpha_star
+        ref = target if target is not None else alpha[-1]
+        dev = np.abs(alpha - ref)
+        onsets = sorted(
+            {ld.start for ld in sc.loads if hasattr(ld, "start") and 0 < ld.start < sc.duration}
+            | {s for ld in sc.loads for s in getattr(ld, "starts", ()) if 0 < s < sc.duration}
+        )
+        edges = [0.0, *onsets, sc.duration]
+        phases = []
+        for a, b in itertools.pairwise(edges):
+            m = (t >= a) & ((t < b) if b < sc.duration else (t <= b))
+            if not m.any():
+                continue
+            tt, dd = t[m], dev[m]
+            outside = np.flatnonzero(dd > band)
+            if outside.size == 0:
+                settled = float(tt[0])
+            elif outside[-1] == tt.size - 1:
+                settled = None
+            else:
+                settled = float(tt[outside[-1] + 1])
+            phases.append(PhaseSummary(float(a), float(b), settled, float(dd.max())))
+        window = min(1.0, sc.duration / 5)
+        last = t >= t[-1] - window
+        pj = sc.plant.joint
+        pen = np.maximum(alpha - pj.alpha_max, 0) + np.maximum(pj.alpha_min - alpha, 0)
+        touching = pen > 0
+        contacts = int(np.count_nonzero(touching[1:] & ~touching[:-1]) + (1 if touching[0] else 0))
+        dt = np.diff(t, append=t[-1])
+        return cls(
+            name=sc.name,
+            description=sc.description,
+            params=sc.params_label,
+            duration=sc.duration,
+            final_alpha=float(alpha[-1]),
+            final_omega=float(res.omega[-1]),
+            alpha_min=float(alpha.min()),
+            alpha_min_time=float(t[np.argmin(alpha)]),
+            alpha_max=float(alpha.max()),
+            alpha_max_time=float(t[np.argmax(alpha)]),
+            omega_max_abs=float(np.abs(res.omega).max()),
+            target=target,
+            band=band,
+            phases=tuple(phases),
+            final_swing=float(np.ptp(alpha[last])),
+            final_swing_window=float(window),
+            limit_contacts=contacts if pj.limits.enabled else 0,
+            limit_max_penetration=float(pen.max()),
+            limit_contact_time=float(dt[touching].sum()),
+            stiffness_min=float(res.stiffness.min()),
+            stiffness_max=float(res.stiffness.max()),
+            wall_time=float(res.info.get("wall_time", float("nan"))),
+        )
+
+    def as_dict(self) -> dict:
+        d = {k: getattr(self, k) for k in self.__dataclass_fields__ if k not in ("phases", "wall_time")}
+        d["phases"] = [vars(p) for p in self.phases]
+        return d
+
+    def text(self) -> str:
+        """A one-screen plain-text summary."""
+        ref = f"{self.target:+.4f} rad (alpha_star)" if self.target is not None else "the final angle"
+        row = "  {:<15} {}".format
+        lines = [
+            f"{self.name}: {self.description}" if self.description else self.name,
+            row("parameters", f"{self.params}; {self.duration:g} s simulated in {self.wall_time:.2f} s"),
+            row("final state", f"alpha = {self.final_alpha:+.4f} rad, omega = {self.final_omega:+.4f} rad/s"),
+            row(
+                "alpha range",
+                f"{self.alpha_min:+.4f} rad (t = {self.alpha_min_time:.3f} s) to "
+                f"{self.alpha_max:+.4f} rad (t = {self.alpha_max_time:.3f} s)",
+            ),
+            row("max |omega|", f"{self.omega_max_abs:.3f} rad/s"),
+            row("stiffness K", f"{self.stiffness_min:.3f} to {self.stiffness_max:.3f} Nm/rad"),
+            row("settling", f"within ±{self.band:g} rad of {ref}:"),
+        ]
+        for p in self.phases:
+            when = f"settled at t = {p.settled_at:.3f} s" if p.settled_at is not None else "not settled"
+            lines.append(
+                f"    {p.start:7.3f}-{p.end:<7.3f} s  {when:<26} peak |alpha - target| = {p.peak_deviation:.4f} rad"
+            )
+        lines.append(
+            row(
+                "final swing",
+                f"peak-to-peak alpha over the last {self.final_swing_window:g} s: {self.final_swing:.4f} rad",
+            )
+        )
+        if self.limit_contacts:
+            limits = (
+                f"{self.limit_contacts} contact(s), {self.limit_contact_time:.3f} s in contact, "
+                f"deepest {self.limit_max_penetration:.4f} rad past the range"
+            )
+        elif self.limit_max_penetration > 0:
+            limits = f"off; the lever left the range by up to {self.limit_max_penetration:.4f} rad"
+        else:
+            limits = "no contact"
+        lines.append(row("joint limits", limits))
+        return "\n".join(lines)

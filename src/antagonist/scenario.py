@@ -1,0 +1,348 @@
+"""A scenario: everything one simulation needs, as one validated, frozen object.
+
+A :class:`Scenario` holds the plant, the initial state, the duration, the activation
+source, the loads, and output and solver options. It is built in Python or read from a
+TOML file (:func:`load_scenario`, format in ``docs/scenarios.md``); either way the same
+validation applies, and errors from a file name the key path that is wrong::
+
+    loads[1].duration: must be > 0 [s], got -0.02
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .activation import ActivationSchedule
+from .equilibrium import solve_equilibrium
+from .errors import ValidationError
+from .loads import LOAD_TYPES, Load, LoadMass, TipForce, total_load_mass
+from .parameters import PlantParams
+from .presets import PRESETS, preset
+from .validation import Bounds, Validated, param
+
+__all__ = [
+    "InitialState",
+    "OutputOptions",
+    "Scenario",
+    "SolverOptions",
+    "load_scenario",
+    "scenario_from_dict",
+]
+
+_ANY = Bounds()
+
+
+@dataclass(frozen=True)
+class InitialState(Validated):
+    """State at t = 0."""
+
+    alpha: float = param(0.0, unit="rad", doc="joint angle", bounds=_ANY)
+    omega: float = param(0.0, unit="rad/s", doc="angular velocity", bounds=_ANY)
+
+
+@dataclass(frozen=True)
+class OutputOptions(Validated):
+    """What a run records."""
+
+    sample_rate: float = param(1000.0, unit="Hz", doc="rate of the recorded samples", bounds=Bounds(gt=0.0, le=1e6))
+
+
+@dataclass(frozen=True)
+class SolverOptions(Validated):
+    """How the plant is integrated.
+
+    ``engine = "reference"`` uses scipy's ``solve_ivp`` (``method``, tight ``rtol`` and
+    ``atol``), restarted at every switch time.
+    """
+
+    engine: str = param("reference", doc="integration engine", choices=("reference",))
+    method: str = param(
+        "DOP853", doc="solve_ivp method of the reference engine", choices=("DOP853", "RK45", "Radau", "LSODA", "BDF")
+    )
+    rtol: float = param(1e-10, doc="relative tolerance", bounds=Bounds(gt=0.0, lt=1.0))
+    atol: float = param(1e-10, doc="absolute tolerance", bounds=Bounds(gt=0.0))
+    max_step: float | None = param(None, unit="s", doc="largest step (none: no limit)", bounds=Bounds(gt=0.0))
+
+
+@dataclass(frozen=True)
+class Scenario(Validated):
+    """One simulation run, fully specified.
+
+    Attributes
+    ----------
+    plant : PlantParams
+        Joint and muscles.
+    duration : float
+        Length of the run [s].
+    activation : ActivationSchedule
+        Where the activations come from.
+    initial : InitialState
+        State at t = 0.
+    loads : tuple of Load
+        External loads (:mod:`antagonist.loads`), including any tip mass.
+    alpha_star : float or None
+        The angle the run should hold [rad], used by summaries (settling); None: none.
+    name, description : str
+        For file names, captions and summaries.
+    params_label : str
+        Which parameter set the plant is (a preset name, plus "+ overrides").
+    output, solver : OutputOptions, SolverOptions
+    """
+
+    plant: PlantParams = param(doc="joint and muscles")
+    duration: float = param(unit="s", doc="length of the run", bounds=Bounds(gt=0.0, le=1e5))
+    activation: ActivationSchedule = param(doc="activation source")
+    initial: InitialState = param(InitialState(), doc="state at t = 0")
+    loads: tuple[Load, ...] = param((), doc="external loads")
+    alpha_star: float | None = param(None, unit="rad", doc="angle the run should hold", bounds=_ANY)
+    name: str = param("scenario", doc="short name, used for output files")
+    description: str = param("", doc="one line shown in summaries and captions")
+    params_label: str = param("custom", doc="parameter set, for captions")
+    output: OutputOptions = param(OutputOptions(), doc="what the run records")
+    solver: SolverOptions = param(SolverOptions(), doc="how the plant is integrated")
+
+    @property
+    def load_mass(self) -> float:
+        """Total tip mass of the :class:`~antagonist.loads.LoadMass` loads [kg]."""
+        return total_load_mass(self.loads)
+
+    def replace(self, **changes) -> Scenario:
+        return dataclasses.replace(self, **changes)
+
+
+# ------------------------------------------------------------------------- TOML files
+
+
+def load_scenario(path: str | Path, *, params: str | None = None) -> Scenario:
+    """Read and validate a scenario TOML file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    params : str, optional
+        A preset name that replaces the file's ``params.preset``.
+
+    Raises
+    ------
+    ValidationError
+        If the file is missing, is not valid TOML, or any value is wrong; the message
+        names the file and the key path.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ValidationError(str(path), "scenario file not found") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise ValidationError(str(path), f"cannot read the scenario file ({err})") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ValidationError(str(path), f"invalid TOML: {err}") from None
+    if params is not None:
+        data.setdefault("params", {})
+        if isinstance(data["params"], dict):
+            data["params"]["preset"] = params
+    data.setdefault("name", path.stem)
+    return scenario_from_dict(data)
+
+
+_TOP_KEYS = {
+    "name",
+    "description",
+    "duration",
+    "params",
+    "initial",
+    "activation",
+    "loads",
+    "output",
+    "solver",
+    "alpha_star",
+}
+
+
+def scenario_from_dict(data: dict[str, Any]) -> Scenario:
+    """Build a :class:`Scenario` from the parsed TOML structure (see ``docs/scenarios.md``)."""
+    _require_table("", data)
+    _reject_unknown("", data, _TOP_KEYS)
+    if "duration" not in data:
+        raise ValidationError("duration", "is required (length of the run [s])")
+    plant, label = _plant(data.get("params", {}))
+    loads = tuple(_load(i, item) for i, item in enumerate(_list("loads", data.get("loads", []))))
+    activation, alpha_star = _activation(data.get("activation"), plant, loads, data.get("alpha_star"))
+    fields = {
+        "plant": plant,
+        "params_label": label,
+        "duration": data["duration"],
+        "activation": activation,
+        "loads": loads,
+        "alpha_star": alpha_star,
+        "initial": _build(InitialState, data.get("initial", {}), "initial"),
+        "output": _build(OutputOptions, data.get("output", {}), "output"),
+        "solver": _build(SolverOptions, data.get("solver", {}), "solver"),
+    }
+    for key in ("name", "description"):
+        if key in data:
+            fields[key] = data[key]
+    return _construct(Scenario, fields, "")
+
+
+def _construct(cls, fields: dict, path: str):
+    """``cls(**fields)``, with errors re-keyed from ``Class.field`` to the TOML key path."""
+    try:
+        return cls(**fields)
+    except ValidationError as err:
+        prefix = f"{cls.__name__}."
+        if err.key.startswith(prefix):
+            rest = err.key[len(prefix) :]
+            raise ValidationError(f"{path}.{rest}" if path else rest, err.message) from None
+        raise
+    except TypeError as err:  # a value of an unexpected type reached a constructor
+        raise ValidationError(path or "scenario", str(err)) from None
+
+
+def _build(cls, table, path: str, exclude: tuple[str, ...] = ()):
+    _require_table(path, table)
+    known = [f.name for f in dataclasses.fields(cls) if f.name not in exclude]
+    _reject_unknown(path, table, set(known))
+    missing = [
+        f.name
+        for f in dataclasses.fields(cls)
+        if f.name in known and f.default is dataclasses.MISSING and f.name not in table
+    ]
+    if missing:
+        raise ValidationError(_join(path, missing[0]), f"is required ({_field_doc(cls, missing[0])})")
+    return _construct(cls, dict(table), path)
+
+
+def _field_doc(cls, name: str) -> str:
+    f = next(f for f in dataclasses.fields(cls) if f.name == name)
+    unit = f.metadata.get("unit")
+    return f.metadata.get("doc", name) + (f" [{unit}]" if unit else "")
+
+
+def _join(path: str, key: str) -> str:
+    return f"{path}.{key}" if path else key
+
+
+def _require_table(path: str, value):
+    if not isinstance(value, dict):
+        raise ValidationError(path or "scenario", f"must be a table, got {value!r}")
+
+
+def _list(path: str, value) -> list:
+    if not isinstance(value, list):
+        raise ValidationError(path, f"must be an array of tables ([[{path}]]), got {value!r}")
+    return value
+
+
+def _reject_unknown(path: str, table: dict, known: set[str]):
+    for key in table:
+        if key not in known:
+            raise ValidationError(_join(path, key), f"unknown key; expected one of: {', '.join(sorted(known))}")
+
+
+def _flatten(table: dict, prefix: str = "") -> dict[str, Any]:
+    out = {}
+    for key, value in table.items():
+        path = f"{prefix}.{key}" if prefix else key
+        if isinstance(value, dict):
+            out.update(_flatten(value, path))
+        else:
+            out[path] = value
+    return out
+
+
+def _plant(table) -> tuple[PlantParams, str]:
+    _require_table("params", table)
+    _reject_unknown("params", table, {"preset", "overrides"})
+    name = table.get("preset", "paper")
+    if name not in PRESETS:
+        raise ValidationError("params.preset", f"unknown preset {name!r}; choose one of: {', '.join(PRESETS)}")
+    plant = preset(name)
+    overrides = table.get("overrides", {})
+    _require_table("params.overrides", overrides)
+    for key, value in _flatten(overrides).items():
+        try:
+            plant = plant.replace({key: value})
+        except ValidationError as err:
+            raise err.under("params.overrides") from None
+    return plant, name + (" + overrides" if overrides else "")
+
+
+def _load(i: int, table) -> Load:
+    path = f"loads[{i}]"
+    _require_table(path, table)
+    kind = table.get("type")
+    if kind not in LOAD_TYPES:
+        raise ValidationError(f"{path}.type", f"must be one of {', '.join(LOAD_TYPES)}, got {kind!r}")
+    fields = {k: v for k, v in table.items() if k != "type"}
+    return _build(LOAD_TYPES[kind], fields, path)
+
+
+def _activation(table, plant, loads, alpha_star):
+    """The open-loop activations; ``a2 = "equilibrium"`` (or a1) solves (11) at ``alpha_star``."""
+    if table is None:
+        raise ValidationError("activation", "is required: a table with a1 and a2")
+    _require_table("activation", table)
+    _reject_unknown("activation", table, {"a1", "a2", "times", "interpolation", "alpha_star"})
+    if "alpha_star" in table:
+        alpha_star = table["alpha_star"]
+    table = dict(table)
+    table.pop("alpha_star", None)
+    solve = [k for k in ("a1", "a2") if table.get(k) == "equilibrium"]
+    if solve:
+        if len(solve) == 2:
+            raise ValidationError("activation", "only one of a1 and a2 can be 'equilibrium'")
+        if alpha_star is None:
+            raise ValidationError(
+                "activation.alpha_star", "is required when an activation is 'equilibrium' (the angle to hold [rad])"
+            )
+        if "times" in table:
+            raise ValidationError(f"activation.{solve[0]}", "'equilibrium' needs constant activations (no times)")
+        other = "a2" if solve[0] == "a1" else "a1"
+        if other not in table:
+            raise ValidationError(f"activation.{other}", "is required")
+        eq = _equilibrium(plant, loads, alpha_star, other, table[other])
+        table[solve[0]] = getattr(eq, solve[0])
+    for key in ("a1", "a2"):
+        if key not in table:
+            raise ValidationError(f"activation.{key}", "is required (activation in [0, 1], or a list with times)")
+    if "times" not in table:
+        for key in ("a1", "a2"):
+            if isinstance(table[key], list):
+                raise ValidationError(f"activation.{key}", "a list of values needs 'times'")
+        table = {
+            "times": [0.0],
+            "a1": [table["a1"]],
+            "a2": [table["a2"]],
+            **({"interpolation": table["interpolation"]} if "interpolation" in table else {}),
+        }
+    else:
+        for key in ("a1", "a2"):
+            if not isinstance(table[key], list):
+                table[key] = [table[key]] * (len(table["times"]) if isinstance(table["times"], list) else 1)
+    schedule = _build(ActivationSchedule, table, "activation")
+    return schedule, alpha_star
+
+
+def _equilibrium(plant, loads, alpha_star, given: str, value):
+    """Solve (11) with the scenario's constant loads (tip forces from t = 0 and tip masses)."""
+    force = sum(ld.force for ld in loads if isinstance(ld, TipForce) and ld.start == 0 and ld.stop is None)
+    mass = sum(ld.mass for ld in loads if isinstance(ld, LoadMass))
+    try:
+        eq = solve_equilibrium(plant, alpha_star, **{given: value}, load_force=force, load_mass=mass)
+    except ValidationError as err:
+        raise (
+            err.under("activation")
+            if err.key in ("a1", "a2")
+            else ValidationError("activation.alpha_star", err.message)
+        ) from None
+    if not eq.feasible:
+        raise ValidationError("activation", f"no feasible equilibrium at alpha_star = {alpha_star:g}: {eq.reason}")
+    return eq

@@ -1,0 +1,147 @@
+"""Malformed scenario files fail with one clear line naming the key path, exit status 2."""
+
+import pytest
+
+import antagonist as ag
+from antagonist.cli import main
+
+GOOD = """
+duration = 1.0
+[params]
+preset = "paper"
+[initial]
+alpha = -0.4
+[activation]
+a1 = 0.5
+a2 = 0.6
+[[loads]]
+type = "tip_force"
+force = -15.0
+[[loads]]
+type = "torque_pulses"
+amplitude = 20.0
+duration = 0.02
+starts = [0.5]
+"""
+
+
+def write(tmp_path, text, name="case.toml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def test_good_file_loads(tmp_path):
+    sc = ag.load_scenario(write(tmp_path, GOOD))
+    assert sc.name == "case"
+    assert sc.duration == 1.0
+    assert len(sc.loads) == 2
+
+
+BAD = [
+    ("unknown key", GOOD.replace("duration = 1.0", "duration = 1.0\nspeed = 3"), "speed: unknown key; expected one of"),
+    (
+        "unknown nested key",
+        GOOD.replace("alpha = -0.4", "alpha = -0.4\nomgea = 1"),
+        "initial.omgea: unknown key; expected one of: alpha, omega",
+    ),
+    (
+        "wrong type",
+        GOOD.replace("duration = 1.0", 'duration = "long"'),
+        "duration: must be in (0, 100000] [s], got 'long' (not a number)",
+    ),
+    (
+        "negative duration",
+        GOOD.replace("duration = 1.0", "duration = -1.0"),
+        "duration: must be in (0, 100000] [s], got -1",
+    ),
+    ("activation 1.2", GOOD.replace("a1 = 0.5", "a1 = 1.2"), "activation.a1[0]: must be in [0, 1], got 1.2"),
+    (
+        "negative pulse duration",
+        GOOD.replace("duration = 0.02", "duration = -0.02"),
+        "loads[1].duration: must be > 0 [s], got -0.02",
+    ),
+    (
+        "unknown load type",
+        GOOD.replace('type = "tip_force"', 'type = "spring"'),
+        "loads[0].type: must be one of tip_force, torque_step",
+    ),
+    ("missing load field", GOOD.replace("force = -15.0", ""), "loads[0].force: is required"),
+    (
+        "unknown preset",
+        GOOD.replace('preset = "paper"', 'preset = "fast"'),
+        "params.preset: unknown preset 'fast'; choose one of: paper, calibrated",
+    ),
+    (
+        "unknown parameter",
+        GOOD.replace('preset = "paper"', 'preset = "paper"\noverrides = { extensor = { vmax = 3 } }'),
+        "params.overrides.extensor.vmax: unknown parameter; known here: l_off",
+    ),
+    (
+        "parameter out of range",
+        GOOD.replace('preset = "paper"', 'preset = "paper"\noverrides = { "joint.mass" = -1 }'),
+        "params.overrides.joint.mass: must be >= 0 [kg], got -1",
+    ),
+    ("missing duration", GOOD.replace("duration = 1.0", ""), "duration: is required"),
+    ("NaN", GOOD.replace("alpha = -0.4", "alpha = nan"), "initial.alpha: must be finite [rad], got nan"),
+    (
+        "equilibrium without target",
+        GOOD.replace("a2 = 0.6", 'a2 = "equilibrium"'),
+        "activation.alpha_star: is required",
+    ),
+    (
+        "infeasible equilibrium",
+        GOOD.replace("a2 = 0.6", 'a2 = "equilibrium"\nalpha_star = -0.4').replace("force = -15.0", "force = 300.0"),
+        "activation: no feasible equilibrium at alpha_star = -0.4",
+    ),
+    ("loads not a list", 'loads = "none"\n' + GOOD.split("[[loads]]")[0], "loads: must be an array of tables"),
+    (
+        "schedule length mismatch",
+        GOOD.replace("a1 = 0.5", "times = [0, 1]\na1 = [0.5, 0.5, 0.5]"),
+        "activation.a1: must have one value per time (2), got 3",
+    ),
+    ("overlapping pulses", GOOD.replace("starts = [0.5]", "starts = [0.5, 0.51]"), "loads[1].starts: pulses at 0.5 s"),
+    ("invalid TOML", "duration = = 1", "invalid TOML"),
+]
+
+
+@pytest.mark.parametrize(("label", "text", "message"), BAD, ids=[b[0] for b in BAD])
+def test_malformed_scenario(tmp_path, capsys, label, text, message):
+    path = write(tmp_path, text)
+    with pytest.raises(ag.ValidationError) as err:
+        ag.load_scenario(path)
+    assert message in str(err.value)
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out)]) == 2
+    cap = capsys.readouterr()
+    assert message in cap.err
+    assert len(cap.err.strip().splitlines()) == 1
+    assert "Traceback" not in cap.err
+    assert not out.exists()  # nothing written
+
+
+def test_missing_file(tmp_path, capsys):
+    assert main(["run", str(tmp_path / "nope.toml"), "--out", str(tmp_path / "out")]) == 2
+    assert "nope.toml: scenario file not found" in capsys.readouterr().err
+
+
+def test_params_option_is_validated(tmp_path, capsys):
+    assert main(["run", str(write(tmp_path, GOOD)), "--params", "fast", "--out", str(tmp_path)]) == 2
+    assert "--params: unknown preset 'fast'" in capsys.readouterr().err
+
+
+def test_unwritable_output_directory(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a directory")
+    assert main(["run", str(write(tmp_path, GOOD)), "--out", str(blocker / "sub")]) == 2
+    assert "--out: cannot create the output directory" in capsys.readouterr().err
+
+
+def test_checkout_scenarios_folder_is_the_shipped_one():
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1] / "scenarios"
+    names = sorted(p.stem for p in root.glob("*.toml"))
+    assert names == ag.bundled_scenarios()
+    for name in names:
+        assert (root / f"{name}.toml").read_bytes() == ag.bundled_scenario(name).read_bytes()
