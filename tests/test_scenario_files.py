@@ -145,3 +145,78 @@ def test_checkout_scenarios_folder_is_the_shipped_one():
     assert names == ag.bundled_scenarios()
     for name in names:
         assert (root / f"{name}.toml").read_bytes() == ag.bundled_scenario(name).read_bytes()
+
+
+CLOSED = """
+duration = 1.0
+[initial]
+alpha = -0.3
+[controller]
+gains = "sample-sum"
+position = -0.3
+stiffness = { times = [0.0, 0.5], values = [5.0, 10.0] }
+[[loads]]
+type = "sine_torque"
+amplitude = 2.0
+frequency = 4.0
+"""
+
+BAD_CLOSED = [
+    ("both sources", CLOSED + "[activation]\na1 = 0.1\na2 = 0.1\n", "activation: give exactly one of [activation]"),
+    (
+        "unknown gain preset",
+        CLOSED.replace('gains = "sample-sum"', 'gains = "fast"'),
+        "controller.gains: unknown gain preset 'fast'",
+    ),
+    (
+        "negative gain",
+        CLOSED.replace('gains = "sample-sum"', 'gains = { preset = "paper", c_s = -1 }'),
+        "controller.gains.c_s: must be >= 0",
+    ),
+    (
+        "unknown gain",
+        CLOSED.replace('gains = "sample-sum"', "gains = { c_x = 1 }"),
+        "controller.gains.c_x: unknown key",
+    ),
+    ("missing position", CLOSED.replace("position = -0.3\n", ""), "controller.position: is required"),
+    (
+        "steps mismatch",
+        CLOSED.replace("values = [5.0, 10.0]", "values = [5.0]"),
+        "controller.stiffness: steps need equally long",
+    ),
+    (
+        "zero rate",
+        CLOSED.replace('gains = "sample-sum"', 'gains = "sample-sum"\nsample_rate = 0'),
+        "controller.sample_rate: must be in (0, 100000] [Hz], got 0",
+    ),
+    (
+        "bad option",
+        CLOSED.replace('gains = "sample-sum"', 'gains = "sample-sum"\nderivative = "forward"'),
+        "controller.derivative: must be one of 'velocity', 'backward'",
+    ),
+    (
+        "pieces out of order",
+        CLOSED.replace(
+            "position = -0.3", "position = { pieces = [{ start = 0.0, value = -0.3 }, { start = 0.0, value = 0.1 }] }"
+        ),
+        "controller.position.pieces: starts must increase strictly",
+    ),
+]
+
+
+@pytest.mark.parametrize(("label", "text", "message"), BAD_CLOSED, ids=[b[0] for b in BAD_CLOSED])
+def test_malformed_controller_section(tmp_path, capsys, label, text, message):
+    path = write(tmp_path, text)
+    with pytest.raises(ag.ValidationError) as err:
+        ag.load_scenario(path)
+    assert message in str(err.value)
+    assert main(["run", str(path), "--out", str(tmp_path / "out")]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_closed_loop_file_loads(tmp_path):
+    sc = ag.load_scenario(write(tmp_path, CLOSED))
+    spec = sc.activation
+    assert spec.gains.c_s == pytest.approx(250.0)
+    assert spec.stiffness(0.75) == 10.0
+    assert spec.options.sample_rate == 1000.0

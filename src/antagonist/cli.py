@@ -142,6 +142,12 @@ def _build_parser() -> argparse.ArgumentParser:
         metavar="PRESET",
         help="parameter preset replacing the file's params.preset (paper or calibrated)",
     )
+    p.add_argument(
+        "--gains",
+        default=None,
+        metavar="PRESET",
+        help="controller gain preset replacing the file's controller.gains (paper or sample-sum)",
+    )
     p.add_argument("--no-figure", action="store_true", help="do not draw the PNG")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(run=_cmd_run)
@@ -313,6 +319,7 @@ def _resolve_scenario(text: str):
 def _cmd_run(args) -> int:
     from pathlib import Path
 
+    from .controller import GAIN_PRESETS
     from .plotting import plot_time_series, save_figure
     from .presets import PRESETS
     from .scenario import load_scenario
@@ -320,7 +327,11 @@ def _cmd_run(args) -> int:
 
     if args.params is not None and args.params not in PRESETS:
         raise ValidationError("--params", f"unknown preset {args.params!r}; choose one of: {', '.join(PRESETS)}")
-    scenario = load_scenario(_resolve_scenario(args.scenario), params=args.params)
+    if args.gains is not None and args.gains not in GAIN_PRESETS:
+        raise ValidationError(
+            "--gains", f"unknown gain preset {args.gains!r}; choose one of: {', '.join(GAIN_PRESETS)}"
+        )
+    scenario = load_scenario(_resolve_scenario(args.scenario), params=args.params, gains=args.gains)
     result = simulate(scenario)
     out = Path(args.out)
     try:

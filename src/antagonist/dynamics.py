@@ -9,21 +9,41 @@ from __future__ import annotations
 
 from ._jit import kernel
 from .activation import activation_kernel
-from .joint import angular_acceleration_kernel
-from .loads import external_torque_kernel
+from .joint import angular_acceleration_kernel, limit_contact_kernel
+from .loads import CONTACT_BIT_OFFSET, MAX_CONTACT_ROWS, external_torque_kernel, obstacle_contact_kernel
 
-__all__ = ["open_loop_rhs_kernel", "plant_rhs_kernel"]
-
-
-@kernel
-def plant_rhs_kernel(t, t_window, alpha, omega, a1, a2, pc, loads):
-    """(dα/dt, dω/dt) of (7) with given activations and the load table ``loads``."""
-    tau_load = external_torque_kernel(t, t_window, alpha, omega, loads)
-    return omega, angular_acceleration_kernel(alpha, omega, a1, a2, tau_load, pc)
+__all__ = ["contacts_kernel", "open_loop_rhs_kernel", "plant_rhs_kernel"]
 
 
 @kernel
-def open_loop_rhs_kernel(t, t_window, alpha, omega, pc, loads, schedule, linear):
+def plant_rhs_kernel(t, t_window, alpha, omega, a1, a2, pc, loads, contacts):
+    """(dα/dt, dω/dt) of (7) with given activations and the load table ``loads``.
+
+    ``contacts = -1`` lets every contact (stops, obstacles) follow the state; a contact
+    word from :func:`contacts_kernel` holds them fixed instead, which the fixed-step
+    engine does over a step so that each step sees one smooth right-hand side.
+    """
+    tau_load = external_torque_kernel(t, t_window, alpha, omega, loads, contacts)
+    return omega, angular_acceleration_kernel(alpha, omega, a1, a2, tau_load, pc, contacts)
+
+
+@kernel
+def open_loop_rhs_kernel(t, t_window, alpha, omega, pc, loads, schedule, linear, contacts):
     """(dα/dt, dω/dt) with the activations of a schedule table."""
     a1, a2 = activation_kernel(t, t_window, schedule, linear)
-    return plant_rhs_kernel(t, t_window, alpha, omega, a1, a2, pc, loads)
+    return plant_rhs_kernel(t, t_window, alpha, omega, a1, a2, pc, loads, contacts)
+
+
+@kernel
+def contacts_kernel(t_window, alpha, omega, pc, loads):
+    """The contact word at (α, ω): bits 0-1 the pushing stop (1 upper, 2 lower), bit 2 + k
+    whether obstacle row k of the load table pushes (k < MAX_CONTACT_ROWS).
+
+    Where the word changes, the right-hand side has a kink or (with damping, at impact) a
+    jump: the fixed-step engine locates those instants.
+    """
+    word = limit_contact_kernel(alpha, omega, pc)
+    for k in range(min(loads.shape[0], MAX_CONTACT_ROWS)):
+        if obstacle_contact_kernel(loads[k], t_window, alpha, omega):
+            word |= 1 << (k + CONTACT_BIT_OFFSET)
+    return word

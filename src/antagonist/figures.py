@@ -14,11 +14,33 @@ from .bundled import bundled_scenario
 from .joint import joint_stiffness, muscle_forces
 from .paper import TABLE_3
 from .phase import scenario_phase_portrait
-from .plotting import ALPHA_LABEL, K_LABEL, TIME_LABEL, plot_phase_portrait, pyplot
+from .plotting import (
+    ALPHA_LABEL,
+    K_LABEL,
+    TIME_LABEL,
+    plot_activations,
+    plot_load,
+    plot_phase_portrait,
+    plot_position,
+    plot_stiffness,
+    pyplot,
+    shade_phases,
+)
 from .scenario import load_scenario
 from .simulation import simulate
 
-__all__ = ["FIG3_CASES", "fig3_scenario", "figure_2a", "figure_2b", "figure_3", "plant_caption"]
+__all__ = [
+    "FIG3_CASES",
+    "closed_loop_scenario",
+    "fig3_scenario",
+    "figure_2a",
+    "figure_2b",
+    "figure_3",
+    "figure_7a",
+    "figure_7b",
+    "figure_8",
+    "plant_caption",
+]
 
 #: Fig. 3 panel letter -> activation case of Table 3.
 FIG3_CASES = {"a": "low", "b": "medium", "c": "high"}
@@ -176,3 +198,100 @@ def figure_3(case: str, params: str = "calibrated", result=None):
     )
     data = {"time": res.time, "alpha": res.alpha, "omega": res.omega, "stiffness": res.stiffness}
     return fig, data
+
+
+def closed_loop_scenario(name: str, params: str = "calibrated", gains: str = "sample-sum"):
+    """The shipped scenario ``fig7`` or ``fig8`` with the given plant and gain presets."""
+    return load_scenario(bundled_scenario(name), params=params, gains=gains)
+
+
+def _controller_caption(scenario) -> str:
+    spec = scenario.activation
+    o = spec.options
+    return (
+        plant_caption(scenario.plant, scenario.params_label)
+        + f" Gains: {spec.gains_label} (c_S = {spec.gains.c_s:g}); controller sampled at {o.sample_rate:g} Hz;"
+        f" Δα = {'−' if o.offset_sign == 'compliant' else '+'}τ_L/K*"
+        f"{', bounded to the working range' if o.bound_reference else ''}. " + CONVENTIONS
+    )
+
+
+def _control_data(res) -> dict:
+    names = (
+        "alpha",
+        "reference",
+        "compliant_reference",
+        "error",
+        "k_star",
+        "k_star_s",
+        "k_comp",
+        "a_alpha1",
+        "a_alpha2",
+        "a_k",
+        "a1",
+        "a2",
+        "load_torque",
+    )
+    return {"time": res.time, **{n: res[n] for n in names}}
+
+
+def figure_7a(params: str = "calibrated", gains: str = "sample-sum", result=None):
+    """Fig. 7a: α with its references, K* and K_comp, and the sinusoidal load."""
+    plt = pyplot()
+    res = simulate(closed_loop_scenario("fig7", params, gains)) if result is None else result
+    fig, axes = plt.subplots(
+        3, 1, sharex=True, figsize=(7.5, 7.0), constrained_layout=True, gridspec_kw={"height_ratios": [1.3, 1.1, 0.7]}
+    )
+    plot_position(res, axes[0])
+    plot_stiffness(res, axes[1])
+    plot_load(res, axes[2])
+    axes[2].set_xlabel(TIME_LABEL)
+    axes[0].set_title(
+        "Fig. 7a: position/stiffness control under a 2 Nm, 4 rad/s load (K*_CNS: 5 -> 10 Nm/rad at t = 3 s)", fontsize=9
+    )
+    _caption(fig, _controller_caption(res.scenario))
+    return fig, _control_data(res)
+
+
+def figure_7b(params: str = "calibrated", gains: str = "sample-sum", result=None):
+    """Fig. 7b: the position activations a_α1, a_α2 (one muscle at a time) and the co-activation a_K."""
+    plt = pyplot()
+    res = simulate(closed_loop_scenario("fig7", params, gains)) if result is None else result
+    fig, ax = plt.subplots(figsize=(7.5, 3.6), constrained_layout=True)
+    plot_activations(res, ax, totals=True)
+    ax.set_xlabel(TIME_LABEL)
+    ax.set_title("Fig. 7b: reciprocal activation (a_α,1 or a_α,2) and co-activation a_K", fontsize=9)
+    _caption(fig, _controller_caption(res.scenario))
+    return fig, _control_data(res)
+
+
+FIG8_PHASES = (
+    (2.0, 4.0, "collision"),
+    (8.0, 12.0, "4 rad/s load"),
+    (12.0, 16.0, "40 rad/s load"),
+    (16.0, 20.0, "pulses"),
+)
+
+
+def figure_8(params: str = "calibrated", gains: str = "sample-sum", result=None):
+    """Fig. 8: the Fig. 7 panels over 20 s, with the perturbation phases shaded."""
+    plt = pyplot()
+    res = simulate(closed_loop_scenario("fig8", params, gains)) if result is None else result
+    fig, axes = plt.subplots(
+        4,
+        1,
+        sharex=True,
+        figsize=(8.5, 9.0),
+        constrained_layout=True,
+        gridspec_kw={"height_ratios": [1.3, 1.1, 0.7, 1.0]},
+    )
+    plot_position(res, axes[0])
+    axes[0].axhline(-0.1, color="tab:brown", lw=0.7, ls="-.")
+    plot_stiffness(res, axes[1])
+    plot_load(res, axes[2])
+    plot_activations(res, axes[3])
+    axes[3].set_xlabel(TIME_LABEL)
+    shade_phases(axes, FIG8_PHASES)
+    fig.suptitle("Fig. 8: position control and compliance adaptation under different perturbations", fontsize=10)
+    _caption(fig, _controller_caption(res.scenario) + " Obstacle at −0.1 rad (dash-dot) from 2 to 4 s.")
+    return fig, _control_data(res)

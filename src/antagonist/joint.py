@@ -126,21 +126,53 @@ def potential_energy_kernel(alpha, pc):
 
 
 @kernel
-def limit_torque_kernel(alpha, omega, pc):
-    """Torque of the hard stops [Nm] (positive = flexion); 0 inside the working range."""
+def limit_contact_kernel(alpha, omega, pc):
+    """Which stop pushes at (α, ω): 1 the upper, 2 the lower, 0 none.
+
+    A stop pushes while the lever is past it and its spring-damper force k p + b dp/dt is
+    positive (it never pulls).
+    """
     if pc.limits_on == 0.0:
-        return 0.0
-    if alpha > pc.alpha_max:
-        return -max(0.0, pc.limit_stiffness * (alpha - pc.alpha_max) + pc.limit_damping * omega)
-    if alpha < pc.alpha_min:
-        return max(0.0, pc.limit_stiffness * (pc.alpha_min - alpha) - pc.limit_damping * omega)
+        return 0
+    if alpha > pc.alpha_max and pc.limit_stiffness * (alpha - pc.alpha_max) + pc.limit_damping * omega > 0.0:
+        return 1
+    if alpha < pc.alpha_min and pc.limit_stiffness * (pc.alpha_min - alpha) - pc.limit_damping * omega > 0.0:
+        return 2
+    return 0
+
+
+@kernel
+def limit_torque_in_contact_kernel(alpha, omega, pc, contact):
+    """Stop torque [Nm] for a given contact (as :func:`limit_contact_kernel` numbers it).
+
+    In contact the spring-damper law is continued smoothly (no clamp), so that an
+    integrator holding the contact over a step sees a smooth right-hand side.
+    """
+    if contact == 1:
+        return -(pc.limit_stiffness * (alpha - pc.alpha_max) + pc.limit_damping * omega)
+    if contact == 2:
+        return pc.limit_stiffness * (pc.alpha_min - alpha) - pc.limit_damping * omega
     return 0.0
 
 
 @kernel
-def angular_acceleration_kernel(alpha, omega, a1, a2, tau_load, pc):
-    """dω/dt [rad/s²] of eq. (7): (τ + τ_stop − τ_G − τ_L) / (J + M_L l²)."""
-    tau = net_torque_kernel(alpha, omega, a1, a2, pc) + limit_torque_kernel(alpha, omega, pc)
+def limit_torque_kernel(alpha, omega, pc):
+    """Torque of the hard stops [Nm] (positive = flexion); 0 inside the working range."""
+    return limit_torque_in_contact_kernel(alpha, omega, pc, limit_contact_kernel(alpha, omega, pc))
+
+
+@kernel
+def angular_acceleration_kernel(alpha, omega, a1, a2, tau_load, pc, contacts):
+    """dω/dt [rad/s²] of eq. (7): (τ + τ_stop − τ_G − τ_L) / (J + M_L l²).
+
+    ``contacts < 0``: the stops' contact follows from the state; otherwise bits 0-1 of
+    ``contacts`` hold it fixed (see :func:`antagonist.dynamics.contacts_kernel`).
+    """
+    if contacts < 0:
+        stop = limit_torque_kernel(alpha, omega, pc)
+    else:
+        stop = limit_torque_in_contact_kernel(alpha, omega, pc, contacts & 3)
+    tau = net_torque_kernel(alpha, omega, a1, a2, pc) + stop
     return (tau - gravity_torque_kernel(alpha, pc) - tau_load) / pc.inertia
 
 
@@ -170,7 +202,7 @@ def _evaluate(quantity, alpha, omega, a1, a2, extra, pc, out):
         elif quantity == _POTENTIAL:
             out[i] = potential_energy_kernel(x, pc)
         else:
-            out[i] = angular_acceleration_kernel(x, w, a1[i], a2[i], extra[i], pc)
+            out[i] = angular_acceleration_kernel(x, w, a1[i], a2[i], extra[i], pc, -1)
 
 
 # ------------------------------------------------------------------------ public API

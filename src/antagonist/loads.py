@@ -225,12 +225,23 @@ def total_load_mass(loads) -> float:
 
 
 @kernel
-def load_torque_kernel(row, t, t_window, alpha, omega):
-    """τ_L [Nm] of one table row at time ``t`` and state (α, ω).
+def obstacle_contact_kernel(row, t_window, alpha, omega):
+    """Whether an obstacle row pushes at (α, ω): active, lever past it, force K p + c dp/dt > 0."""
+    if row[0] != OBSTACLE or not (row[1] <= t_window < row[2]):
+        return False
+    side = row[6]
+    penetration = side * (alpha - row[3])
+    return penetration > 0.0 and row[4] * penetration + row[5] * side * omega > 0.0
+
+
+@kernel
+def load_torque_in_contact_kernel(row, t, t_window, alpha, omega, contact):
+    """τ_L [Nm] of one table row at time ``t`` and state (α, ω), an obstacle's contact given.
 
     ``t_window`` decides whether the row is active (``start <= t_window < stop``). The
     integrators pass a time strictly inside the current segment between switch times,
     so a load that switches at a segment's end is seen consistently over the segment.
+    In contact an obstacle's spring-damper law is continued smoothly (no clamp).
     """
     if not (row[1] <= t_window < row[2]):
         return 0.0
@@ -239,18 +250,37 @@ def load_torque_kernel(row, t, t_window, alpha, omega):
         return row[3]
     if kind == SINE:
         return row[3] * math.sin(row[4] * (t - row[1]) + row[5])
-    side = row[6]
-    penetration = side * (alpha - row[3])
-    if penetration <= 0.0:
+    if not contact:
         return 0.0
-    force = row[4] * penetration + row[5] * side * omega
-    return side * force if force > 0.0 else 0.0
+    side = row[6]
+    return side * (row[4] * side * (alpha - row[3]) + row[5] * side * omega)
 
 
 @kernel
-def external_torque_kernel(t, t_window, alpha, omega, table):
-    """Total external load torque τ_L [Nm]: the sum of :func:`load_torque_kernel` over the table."""
+def load_torque_kernel(row, t, t_window, alpha, omega):
+    """τ_L [Nm] of one table row at time ``t`` and state (α, ω) (see the in-contact form)."""
+    contact = obstacle_contact_kernel(row, t_window, alpha, omega)
+    return load_torque_in_contact_kernel(row, t, t_window, alpha, omega, contact)
+
+
+#: Bit of the contact word used by row k of the load table (bits 0-1 are the joint stops).
+CONTACT_BIT_OFFSET = 2
+MAX_CONTACT_ROWS = 60
+
+
+@kernel
+def external_torque_kernel(t, t_window, alpha, omega, table, contacts):
+    """Total external load torque τ_L [Nm]: the sum of the rows' torques.
+
+    ``contacts < 0``: obstacle contacts follow from the state; otherwise bit 2 + k of
+    ``contacts`` holds row k's contact fixed (rows past :data:`MAX_CONTACT_ROWS` always
+    follow the state).
+    """
     total = 0.0
-    for i in range(table.shape[0]):
-        total += load_torque_kernel(table[i], t, t_window, alpha, omega)
+    for k in range(table.shape[0]):
+        if contacts < 0 or k >= MAX_CONTACT_ROWS:
+            total += load_torque_kernel(table[k], t, t_window, alpha, omega)
+        else:
+            contact = (contacts >> (k + CONTACT_BIT_OFFSET)) & 1 == 1
+            total += load_torque_in_contact_kernel(table[k], t, t_window, alpha, omega, contact)
     return total

@@ -10,7 +10,16 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["plot_phase_portrait", "plot_time_series", "pyplot", "save_figure"]
+__all__ = [
+    "plot_activations",
+    "plot_phase_portrait",
+    "plot_position",
+    "plot_stiffness",
+    "plot_time_series",
+    "pyplot",
+    "save_figure",
+    "shade_phases",
+]
 
 ALPHA_LABEL = "joint angle α [rad]"
 OMEGA_LABEL = "angular velocity ω [rad/s]"
@@ -107,6 +116,94 @@ def plot_phase_portrait(portrait, ax=None, *, trajectories=(), working_range=Non
     if title:
         ax.set_title(title, fontsize=10)
     return ax
+
+
+def _headroom(ax, fraction=0.35):
+    """Extend the y range upwards so the legend and notes sit above the curves."""
+    lo, hi = ax.get_ylim()
+    ax.set_ylim(lo, hi + fraction * (hi - lo))
+
+
+def plot_position(result, ax):
+    """α with the reference α* and the compliant reference α* + Δα of a closed-loop run."""
+    ax.plot(result.time, result.reference, color="tab:blue", ls="--", lw=1.0, label="α* (reference)")
+    ax.plot(result.time, result.compliant_reference, color="tab:orange", lw=0.9, label="α* + Δα (compliant)")
+    ax.plot(result.time, result.alpha, color="k", lw=1.2, label="α")
+    ax.set_ylabel(ALPHA_LABEL)
+    _headroom(ax, 0.2)
+    ax.legend(fontsize=7, loc="upper right", ncol=3)
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def plot_stiffness(result, ax):
+    """K* (with K*_CNS) and the computed stiffness K_comp of a closed-loop run."""
+    ax.plot(result.time, result.k_comp, color="tab:green", lw=0.8, label="K_comp (9)")
+    ax.plot(result.time, result.k_star_cns, color="0.5", ls=":", lw=1.0, label="K*_CNS")
+    ax.plot(result.time, result.k_star, color="k", lw=1.2, label="K* = K*_CNS + K*_S")
+    spec = result.scenario.activation
+    ax.text(
+        0.01,
+        0.97,
+        f"adaptation: max K*_S = {result.k_star_s.max():.3g} Nm/rad (c_S = {spec.gains.c_s:g}, "
+        f"gains '{spec.gains_label}')",
+        transform=ax.transAxes,
+        fontsize=7,
+        va="top",
+        ha="left",
+        bbox={"facecolor": "white", "alpha": 0.8, "lw": 0},
+    )
+    ax.set_ylabel(K_LABEL)
+    _headroom(ax)
+    ax.legend(fontsize=7, loc="upper right", ncol=3)
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def plot_load(result, ax):
+    """The load torque τ_L the controller measures."""
+    ax.plot(result.time, result.load_torque, color="tab:purple", lw=0.9)
+    ax.set_ylabel("load torque τ_L [Nm]")
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def plot_activations(result, ax, *, totals: bool = False):
+    """a_α1, a_α2 (position) and a_K (stiffness) of a closed-loop run; optionally a1, a2."""
+    ax.plot(result.time, result.a_alpha1, color="tab:red", lw=0.9, label="a_α,1 (extensor)")
+    ax.plot(result.time, result.a_alpha2, color="tab:blue", lw=0.9, label="a_α,2 (flexor)")
+    ax.plot(result.time, result.a_k, color="k", lw=1.1, label="a_K (both)")
+    if totals:
+        ax.plot(result.time, result.a1, color="tab:red", lw=0.6, ls=":", label="a1 = sat(a_α,1 + a_K)")
+        ax.plot(result.time, result.a2, color="tab:blue", lw=0.6, ls=":", label="a2 = sat(a_α,2 + a_K)")
+    ax.set_ylabel("activation [-]")
+    peak = max(result.a_alpha1.max(), result.a_alpha2.max(), result.a_k.max())
+    if peak > 1.5:  # derivative kicks: the muscles saturate at 1 anyway; keep the scale readable
+        ax.set_ylim(min(-0.1, result.a_k.min() * 1.1), 1.9)
+        ax.text(
+            0.01,
+            0.97,
+            f"axis clipped (a_α peaks at {peak:.3g}; the Renshaw cell saturates a_i at 1)",
+            transform=ax.transAxes,
+            fontsize=7,
+            va="top",
+            ha="left",
+        )
+    else:
+        _headroom(ax)
+    ax.legend(fontsize=7, loc="upper right", ncol=3)
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def shade_phases(axes, phases):
+    """Shade time windows ``[(start, stop, label), ...]`` on every axis, labels on the first."""
+    for i, (a, b, label) in enumerate(phases):
+        for ax in axes:
+            ax.axvspan(a, b, color=f"C{i % 10}", alpha=0.08, lw=0)
+        axes[0].text(
+            0.5 * (a + b), 1.01, label, transform=axes[0].get_xaxis_transform(), ha="center", va="bottom", fontsize=7
+        )
 
 
 def save_figure(fig, path: str | Path, *, formats=("png",), dpi: int = 150) -> list[Path]:

@@ -28,6 +28,16 @@ SIGNAL_UNITS = {
     "gravity_torque": "Nm",
     "limit_torque": "Nm",
     "load_torque": "Nm",
+    "reference": "rad",
+    "compliant_reference": "rad",
+    "error": "rad",
+    "k_star_cns": "Nm/rad",
+    "k_star_s": "Nm/rad",
+    "k_star": "Nm/rad",
+    "k_comp": "Nm/rad",
+    "a_alpha1": "",
+    "a_alpha2": "",
+    "a_k": "",
 }
 
 #: Band around the target angle used for settling [rad].
@@ -142,14 +152,18 @@ def _jsonable(value):
 class PhaseSummary:
     """One phase of a run, from one load onset to the next.
 
-    ``settled_at`` is the first time from which |α − α_target| stays within the settling
-    band until the phase ends (None: never); ``peak_deviation`` the largest |α − α_target|.
+    ``settled_at`` is the first time from which the deviation stays within the settling
+    band until the phase ends (None: never); ``peak_deviation`` the largest deviation. The
+    deviation is |α − α*| in open loop and the controller's |e| in closed loop, where the
+    phase also reports the largest K* and K*_S [Nm/rad].
     """
 
     start: float
     end: float
     settled_at: float | None
     peak_deviation: float
+    k_star_max: float | None = None
+    k_star_s_max: float | None = None
 
 
 @dataclass(frozen=True)
@@ -160,6 +174,7 @@ class RunSummary:
     description: str
     params: str
     duration: float
+    closed_loop: bool
     final_alpha: float
     final_omega: float
     alpha_min: float
@@ -177,20 +192,23 @@ class RunSummary:
     limit_contact_time: float
     stiffness_min: float
     stiffness_max: float
+    gains: str | None
+    adaptation_gain: float | None
+    adaptation_max: float | None
+    saturated_fraction: float
     wall_time: float
 
     @classmethod
     def of(cls, res: SimulationResult, band: float = SETTLING_BAND) -> RunSummary:
         sc = res.scenario
         t, alpha = res.time, res.alpha
+        closed = "error" in res.signals
         target = sc.alpha_star
-        ref = target if target is not None else alpha[-1]
-        dev = np.abs(alpha - ref)
-        onsets = sorted(
-            {ld.start for ld in sc.loads if hasattr(ld, "start") and 0 < ld.start < sc.duration}
-            | {s for ld in sc.loads for s in getattr(ld, "starts", ()) if 0 < s < sc.duration}
-        )
-        edges = [0.0, *onsets, sc.duration]
+        dev = np.abs(res.error) if closed else np.abs(alpha - (target if target is not None else alpha[-1]))
+        onsets = {s for ld in sc.loads for s in getattr(ld, "starts", (getattr(ld, "start", 0.0),))}
+        if closed:  # reference changes start phases too (Fig. 7's stiffness step, Fig. 8's hold)
+            onsets |= {p.start for ref in (sc.activation.position, sc.activation.stiffness) for p in ref.pieces}
+        edges = [0.0, *sorted(s for s in onsets if 0 < s < sc.duration), sc.duration]
         phases = []
         for a, b in itertools.pairwise(edges):
             m = (t >= a) & ((t < b) if b < sc.duration else (t <= b))
@@ -204,7 +222,12 @@ class RunSummary:
                 settled = None
             else:
                 settled = float(tt[outside[-1] + 1])
-            phases.append(PhaseSummary(float(a), float(b), settled, float(dd.max())))
+            extra = (
+                {"k_star_max": float(res.k_star[m].max()), "k_star_s_max": float(res.k_star_s[m].max())}
+                if (closed)
+                else {}
+            )
+            phases.append(PhaseSummary(float(a), float(b), settled, float(dd.max()), **extra))
         window = min(1.0, sc.duration / 5)
         last = t >= t[-1] - window
         pj = sc.plant.joint
@@ -212,11 +235,14 @@ class RunSummary:
         touching = pen > 0
         contacts = int(np.count_nonzero(touching[1:] & ~touching[:-1]) + (1 if touching[0] else 0))
         dt = np.diff(t, append=t[-1])
+        saturated = (res.a1 >= 1.0) | (res.a2 >= 1.0)
+        spec = sc.activation if closed else None
         return cls(
             name=sc.name,
             description=sc.description,
             params=sc.params_label,
             duration=sc.duration,
+            closed_loop=closed,
             final_alpha=float(alpha[-1]),
             final_omega=float(res.omega[-1]),
             alpha_min=float(alpha.min()),
@@ -234,6 +260,10 @@ class RunSummary:
             limit_contact_time=float(dt[touching].sum()),
             stiffness_min=float(res.stiffness.min()),
             stiffness_max=float(res.stiffness.max()),
+            gains=spec.gains_label if spec else None,
+            adaptation_gain=spec.gains.c_s if spec else None,
+            adaptation_max=float(res.k_star_s.max()) if closed else None,
+            saturated_fraction=float(np.mean(saturated)),
             wall_time=float(res.info.get("wall_time", float("nan"))),
         )
 
@@ -244,11 +274,15 @@ class RunSummary:
 
     def text(self) -> str:
         """A one-screen plain-text summary."""
-        ref = f"{self.target:+.4f} rad (alpha_star)" if self.target is not None else "the final angle"
         row = "  {:<15} {}".format
         lines = [
             f"{self.name}: {self.description}" if self.description else self.name,
-            row("parameters", f"{self.params}; {self.duration:g} s simulated in {self.wall_time:.2f} s"),
+            row(
+                "parameters",
+                f"{self.params}"
+                + (f"; gains {self.gains}" if self.gains else "")
+                + f"; {self.duration:g} s simulated in {self.wall_time:.2f} s",
+            ),
             row("final state", f"alpha = {self.final_alpha:+.4f} rad, omega = {self.final_omega:+.4f} rad/s"),
             row(
                 "alpha range",
@@ -257,13 +291,27 @@ class RunSummary:
             ),
             row("max |omega|", f"{self.omega_max_abs:.3f} rad/s"),
             row("stiffness K", f"{self.stiffness_min:.3f} to {self.stiffness_max:.3f} Nm/rad"),
-            row("settling", f"within ±{self.band:g} rad of {ref}:"),
         ]
+        if self.closed_loop:
+            lines.append(
+                row(
+                    "adaptation",
+                    f"K*_S up to {self.adaptation_max:.4g} Nm/rad (c_S = {self.adaptation_gain:g}"
+                    f", gains '{self.gains}')",
+                )
+            )
+            lines.append(row("saturation", f"a1 or a2 at 1 in {100 * self.saturated_fraction:.1f} % of the samples"))
+            lines.append(row("phases", f"position error |e| (settled: within ±{self.band:g} rad for good):"))
+        else:
+            ref = f"{self.target:+.4f} rad (alpha_star)" if self.target is not None else "the final angle"
+            lines.append(row("settling", f"within ±{self.band:g} rad of {ref}:"))
         for p in self.phases:
             when = f"settled at t = {p.settled_at:.3f} s" if p.settled_at is not None else "not settled"
-            lines.append(
-                f"    {p.start:7.3f}-{p.end:<7.3f} s  {when:<26} peak |alpha - target| = {p.peak_deviation:.4f} rad"
-            )
+            what = "|e|" if self.closed_loop else "|alpha - target|"
+            text = f"    {p.start:7.3f}-{p.end:<7.3f} s  {when:<26} peak {what} = {p.peak_deviation:.4f} rad"
+            if p.k_star_max is not None:
+                text += f", max K* = {p.k_star_max:.3f} Nm/rad"
+            lines.append(text)
         lines.append(
             row(
                 "final swing",

@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from .activation import ActivationSchedule
+from .controller import GAIN_PRESETS, ControllerGains, ControllerOptions, ControllerSpec, Reference, ReferencePiece
 from .equilibrium import solve_equilibrium
 from .errors import ValidationError
 from .loads import LOAD_TYPES, Load, LoadMass, TipForce, total_load_mass
@@ -56,16 +57,21 @@ class SolverOptions(Validated):
     """How the plant is integrated.
 
     ``engine = "reference"`` uses scipy's ``solve_ivp`` (``method``, tight ``rtol`` and
-    ``atol``), restarted at every switch time.
+    ``atol``), restarted at every switch time (and at every controller sample);
+    ``engine = "fixed"`` the compiled RK4 engine (:mod:`antagonist.fixed_step`) with steps of
+    at most ``dt``, aligned to every switch time and sample.
     """
 
-    engine: str = param("reference", doc="integration engine", choices=("reference",))
+    engine: str = param(
+        "reference", doc="'reference' (solve_ivp) or 'fixed' (compiled RK4)", choices=("reference", "fixed")
+    )
     method: str = param(
         "DOP853", doc="solve_ivp method of the reference engine", choices=("DOP853", "RK45", "Radau", "LSODA", "BDF")
     )
     rtol: float = param(1e-10, doc="relative tolerance", bounds=Bounds(gt=0.0, lt=1.0))
     atol: float = param(1e-10, doc="absolute tolerance", bounds=Bounds(gt=0.0))
     max_step: float | None = param(None, unit="s", doc="largest step (none: no limit)", bounds=Bounds(gt=0.0))
+    dt: float = param(1e-3, unit="s", doc="largest RK4 step of the fixed engine", bounds=Bounds(gt=0.0, le=1.0))
 
 
 @dataclass(frozen=True)
@@ -95,7 +101,7 @@ class Scenario(Validated):
 
     plant: PlantParams = param(doc="joint and muscles")
     duration: float = param(unit="s", doc="length of the run", bounds=Bounds(gt=0.0, le=1e5))
-    activation: ActivationSchedule = param(doc="activation source")
+    activation: ActivationSchedule | ControllerSpec = param(doc="open-loop schedule or closed-loop controller")
     initial: InitialState = param(InitialState(), doc="state at t = 0")
     loads: tuple[Load, ...] = param((), doc="external loads")
     alpha_star: float | None = param(None, unit="rad", doc="angle the run should hold", bounds=_ANY)
@@ -117,7 +123,7 @@ class Scenario(Validated):
 # ------------------------------------------------------------------------- TOML files
 
 
-def load_scenario(path: str | Path, *, params: str | None = None) -> Scenario:
+def load_scenario(path: str | Path, *, params: str | None = None, gains: str | None = None) -> Scenario:
     """Read and validate a scenario TOML file.
 
     Parameters
@@ -126,6 +132,8 @@ def load_scenario(path: str | Path, *, params: str | None = None) -> Scenario:
         The file.
     params : str, optional
         A preset name that replaces the file's ``params.preset``.
+    gains : str, optional
+        A gain preset name that replaces the file's ``controller.gains`` (closed loop only).
 
     Raises
     ------
@@ -148,6 +156,10 @@ def load_scenario(path: str | Path, *, params: str | None = None) -> Scenario:
         data.setdefault("params", {})
         if isinstance(data["params"], dict):
             data["params"]["preset"] = params
+    if gains is not None:
+        if not isinstance(data.get("controller"), dict):
+            raise ValidationError("--gains", f"{path} has no [controller] section: gains apply to closed-loop runs")
+        data["controller"]["gains"] = gains
     data.setdefault("name", path.stem)
     return scenario_from_dict(data)
 
@@ -159,6 +171,7 @@ _TOP_KEYS = {
     "params",
     "initial",
     "activation",
+    "controller",
     "loads",
     "output",
     "solver",
@@ -174,7 +187,14 @@ def scenario_from_dict(data: dict[str, Any]) -> Scenario:
         raise ValidationError("duration", "is required (length of the run [s])")
     plant, label = _plant(data.get("params", {}))
     loads = tuple(_load(i, item) for i, item in enumerate(_list("loads", data.get("loads", []))))
-    activation, alpha_star = _activation(data.get("activation"), plant, loads, data.get("alpha_star"))
+    if ("activation" in data) == ("controller" in data):
+        raise ValidationError(
+            "activation", "give exactly one of [activation] (open loop) and [controller] (closed loop)"
+        )
+    if "controller" in data:
+        activation, alpha_star = _controller(data["controller"]), data.get("alpha_star")
+    else:
+        activation, alpha_star = _activation(data["activation"], plant, loads, data.get("alpha_star"))
     fields = {
         "plant": plant,
         "params_label": label,
@@ -346,3 +366,78 @@ def _equilibrium(plant, loads, alpha_star, given: str, value):
     if not eq.feasible:
         raise ValidationError("activation", f"no feasible equilibrium at alpha_star = {alpha_star:g}: {eq.reason}")
     return eq
+
+
+_OPTION_KEYS = {f.name for f in dataclasses.fields(ControllerOptions)}
+
+
+def _controller(table) -> ControllerSpec:
+    """The closed-loop controller: gains, options and the two references."""
+    _require_table("controller", table)
+    _reject_unknown("controller", table, {"gains", "position", "stiffness"} | _OPTION_KEYS)
+    for key in ("position", "stiffness"):
+        if key not in table:
+            raise ValidationError(f"controller.{key}", f"is required (the {key} reference)")
+    gains, label = _gains(table.get("gains", "paper"))
+    options = _build(ControllerOptions, {k: v for k, v in table.items() if k in _OPTION_KEYS}, "controller")
+    fields = {
+        "position": _reference(table["position"], "controller.position"),
+        "stiffness": _reference(table["stiffness"], "controller.stiffness"),
+        "gains": gains,
+        "options": options,
+        "gains_label": label,
+    }
+    return _construct(ControllerSpec, fields, "controller")
+
+
+def _gains(value) -> tuple[ControllerGains, str]:
+    """``gains = "paper"`` (a preset) or a table ``{ preset = "paper", c_s = 250.0 }``."""
+    if isinstance(value, str):
+        table = {"preset": value}
+    else:
+        _require_table("controller.gains", value)
+        table = dict(value)
+    name = table.pop("preset", "paper")
+    if name not in GAIN_PRESETS:
+        raise ValidationError(
+            "controller.gains" + ("" if isinstance(value, str) else ".preset"),
+            f"unknown gain preset {name!r}; choose one of: {', '.join(GAIN_PRESETS)}",
+        )
+    known = {f.name for f in dataclasses.fields(ControllerGains)}
+    _reject_unknown("controller.gains", table, known)
+    try:
+        gains = dataclasses.replace(GAIN_PRESETS[name], **table)
+    except ValidationError as err:
+        raise ValidationError("controller.gains." + err.key.split(".", 1)[1], err.message) from None
+    return gains, name + (" + overrides" if table else "")
+
+
+def _reference(value, path: str) -> Reference:
+    """A reference: a number (constant), ``{times, values}`` (steps), ``{pieces = [...]}``,
+    or one piece's table ``{value, slope, amplitude, frequency, phase}``."""
+    if isinstance(value, int | float) and not isinstance(value, bool):
+        pieces = [ReferencePiece(value=value)]
+    elif isinstance(value, dict) and ("times" in value or "values" in value):
+        _reject_unknown(path, value, {"times", "values"})
+        times, values = value.get("times"), value.get("values")
+        if not isinstance(times, list) or not isinstance(values, list) or len(times) != len(values) or not times:
+            raise ValidationError(path, "steps need equally long, non-empty lists 'times' [s] and 'values'")
+        pieces = [
+            _build(ReferencePiece, {"start": t, "value": v}, f"{path}.values[{i}]")
+            for i, (t, v) in enumerate(zip(times, values, strict=True))
+        ]
+    elif isinstance(value, dict) and "pieces" in value:
+        _reject_unknown(path, value, {"pieces"})
+        pieces = [
+            _build(ReferencePiece, item, f"{path}.pieces[{i}]")
+            for i, item in enumerate(_list(f"{path}.pieces", value["pieces"]))
+        ]
+    elif isinstance(value, dict):
+        pieces = [_build(ReferencePiece, value, path)]
+    else:
+        raise ValidationError(
+            path,
+            f"must be a number, a table of steps (times, values), a table of pieces, "
+            f"or one piece's table, got {value!r}",
+        )
+    return _construct(Reference, {"pieces": tuple(pieces)}, path)

@@ -21,9 +21,21 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ._jit import kernel
-from .activation import activation_kernel
-from .dynamics import open_loop_rhs_kernel
+from .activation import ActivationSchedule, activation_kernel
+from .controller import (
+    CONTROLLER_SIGNALS,
+    STATE_SIZE,
+    ControllerGains,
+    ControllerOptions,
+    ControllerSpec,
+    Reference,
+    controller_step_kernel,
+    divergence_kernel,
+    divergence_message,
+)
+from .dynamics import open_loop_rhs_kernel, plant_rhs_kernel
 from .errors import SimulationError
+from .fixed_step import run_fixed_step_kernel, step_grid
 from .joint import (
     gravity_torque_kernel,
     joint_stiffness_kernel,
@@ -32,11 +44,27 @@ from .joint import (
     muscle_force_kernel,
     net_torque_kernel,
 )
-from .loads import load_table, load_torque_kernel
+from .loads import external_torque_kernel, load_table, load_torque_kernel
 from .results import SIGNAL_UNITS, SimulationResult
 from .scenario import Scenario
 
 __all__ = ["simulate", "switch_times"]
+
+# Placeholders of the right types for the controller arguments of an open-loop fixed-step run.
+_OPEN_LOOP_DUMMIES = (
+    ControllerSpec(
+        position=Reference.constant(0.0),
+        stiffness=Reference.constant(0.0),
+        gains=ControllerGains(),
+        options=ControllerOptions(),
+    ).constants(),
+    np.zeros((1, 6)),
+    np.zeros((1, 6)),
+    np.zeros(STATE_SIZE),
+    np.zeros(1),
+    np.zeros((1, len(CONTROLLER_SIGNALS))),
+    1e3,
+)
 
 
 def switch_times(scenario: Scenario) -> np.ndarray:
@@ -46,11 +74,11 @@ def switch_times(scenario: Scenario) -> np.ndarray:
     return np.array(sorted({t for t in times if 0.0 < t < scenario.duration}), dtype=float)
 
 
-def _sample_times(scenario: Scenario) -> np.ndarray:
-    n = int(np.floor(scenario.duration * scenario.output.sample_rate + 1e-9))
-    t = np.arange(n + 1) / scenario.output.sample_rate
-    if t[-1] < scenario.duration - 1e-12:
-        t = np.append(t, scenario.duration)
+def _sample_times(rate: float, duration: float) -> np.ndarray:
+    n = int(np.floor(duration * rate + 1e-9))
+    t = np.arange(n + 1) / rate
+    if t[-1] < duration - 1e-12:
+        t = np.append(t, duration)
     return t
 
 
@@ -85,34 +113,58 @@ def simulate(scenario: Scenario) -> SimulationResult:
     started = _time.perf_counter()
     pc = scenario.plant.constants(scenario.load_mass)
     loads = load_table(scenario.loads, scenario.plant.joint.length)
-    schedule = scenario.activation.table()
-    linear = scenario.activation.linear
-    samples = _sample_times(scenario)
-    boundaries = np.concatenate([[0.0], switch_times(scenario), [scenario.duration]])
-    states, info = _reference(scenario, pc, loads, schedule, linear, samples, boundaries)
-    signals = _signals(samples, states, pc, loads, schedule, linear, scenario)
-    info.update(
-        engine=scenario.solver.engine, switch_times=boundaries[1:-1].tolist(), wall_time=_time.perf_counter() - started
-    )
+    switches = switch_times(scenario)
+    closed = isinstance(scenario.activation, ControllerSpec)
+    rate = scenario.activation.options.sample_rate if closed else scenario.output.sample_rate
+    samples = _sample_times(rate, scenario.duration)
+    if scenario.solver.engine == "fixed":
+        states, acts, control, info = _fixed(scenario, pc, loads, samples, switches)
+    elif closed:
+        states, acts, control, info = _reference_closed_loop(scenario, pc, loads, samples, switches)
+    else:
+        boundaries = np.concatenate([[0.0], switches, [scenario.duration]])
+        states, info = _reference(scenario, pc, loads, samples, boundaries)
+        acts, control = None, None
+    if acts is None:
+        acts = _schedule_activations(samples, scenario.activation)
+    signals = _signals(samples, states, acts, pc, loads, scenario)
+    if control is not None:
+        signals.update({name: control[:, j].copy() for j, name in enumerate(CONTROLLER_SIGNALS)})
+    info.update(engine=scenario.solver.engine, switch_times=switches.tolist(), wall_time=_time.perf_counter() - started)
     return SimulationResult(time=samples, signals=signals, units=dict(SIGNAL_UNITS), scenario=scenario, info=info)
 
 
-def _reference(scenario, pc, loads, schedule, linear, samples, boundaries):
-    """solve_ivp on each segment between switch times; returns states at ``samples``."""
-    opts = scenario.solver
-    y = np.array([scenario.initial.alpha, scenario.initial.omega], dtype=float)
-    out = np.empty((samples.size, 2))
-    nfev = 0
+def _solve_options(opts):
     kwargs = {"method": opts.method, "rtol": opts.rtol, "atol": opts.atol}
     if opts.max_step is not None:
         kwargs["max_step"] = opts.max_step
+    return kwargs
+
+
+def _failure(sol, a, y) -> SimulationError:
+    t = sol.t[-1] if sol.t.size else a
+    alpha, omega = (sol.y[0, -1], sol.y[1, -1]) if sol.y.size else (y[0], y[1])
+    return SimulationError(
+        f"integration failed near t = {t:.6g} s ({sol.message}); state alpha = {alpha:.6g} rad, "
+        f"omega = {omega:.6g} rad/s"
+    )
+
+
+def _reference(scenario, pc, loads, samples, boundaries):
+    """Open loop: solve_ivp on each segment between switch times; states at ``samples``."""
+    act = scenario.activation
+    schedule, linear = act.table(), act.linear
+    y = np.array([scenario.initial.alpha, scenario.initial.omega], dtype=float)
+    out = np.empty((samples.size, 2))
+    nfev = 0
+    kwargs = _solve_options(scenario.solver)
     last = len(boundaries) - 2
     for k in range(last + 1):
         a, b = boundaries[k], boundaries[k + 1]
         t_window = 0.5 * (a + b)
 
         def rhs(t, x, t_window=t_window):
-            return open_loop_rhs_kernel(t, t_window, x[0], x[1], pc, loads, schedule, linear)
+            return open_loop_rhs_kernel(t, t_window, x[0], x[1], pc, loads, schedule, linear, -1)
 
         # Samples in [a, b), plus b itself to carry the state on; the last segment ends
         # with the final sample.
@@ -121,24 +173,153 @@ def _reference(scenario, pc, loads, schedule, linear, samples, boundaries):
         sol = solve_ivp(rhs, (a, b), y, t_eval=t_eval, **kwargs)
         nfev += sol.nfev
         if sol.status != 0 or not np.all(np.isfinite(sol.y)):
-            bad = sol.t[-1] if sol.t.size else a
-            raise SimulationError(
-                f"integration failed near t = {bad:.6g} s ({sol.message}); "
-                f"state alpha = {sol.y[0, -1] if sol.y.size else y[0]:.6g} rad, "
-                f"omega = {sol.y[1, -1] if sol.y.size else y[1]:.6g} rad/s"
-            )
-        n_in = int(inside.sum())
-        out[inside] = sol.y[:, :n_in].T
+            raise _failure(sol, a, y)
+        out[inside] = sol.y[:, : int(inside.sum())].T
         y = sol.y[:, -1].copy()
-    return out, {"nfev": nfev, "method": opts.method, "rtol": opts.rtol, "atol": opts.atol}
+    return out, {
+        "nfev": nfev,
+        "method": scenario.solver.method,
+        "rtol": scenario.solver.rtol,
+        "atol": scenario.solver.atol,
+    }
+
+
+def _reference_closed_loop(scenario, pc, loads, samples, switches):
+    """Sampled-data loop: the controller at each sample, solve_ivp on the plant in between.
+
+    The activations are held between samples; each interval is split further at the
+    loads' switch times. Returns states, activations and controller signals per sample.
+    """
+    spec = scenario.activation
+    cc = spec.constants()
+    position, stiffness = spec.position.table(), spec.stiffness.table()
+    limit = spec.options.activation_limit
+    state = np.zeros(STATE_SIZE)
+    ring = np.zeros(spec.window_samples)
+    n = samples.size
+    control = np.empty((n, len(CONTROLLER_SIGNALS)))
+    acts = np.empty((n, 2))
+    states = np.empty((n, 2))
+    y = np.array([scenario.initial.alpha, scenario.initial.omega], dtype=float)
+    kwargs = _solve_options(scenario.solver)
+    nfev = 0
+    for k in range(n):
+        t = samples[k]
+        tau = external_torque_kernel(t, t, y[0], y[1], loads, -1)
+        a1, a2 = controller_step_kernel(t, y[0], y[1], tau, pc, cc, position, stiffness, state, ring, control[k])
+        code = divergence_kernel(y[0], y[1], control[k], limit)
+        if code:
+            raise SimulationError(divergence_message(code, t, y[0], y[1], control[k], limit))
+        states[k] = y
+        acts[k] = a1, a2
+        if k == n - 1:
+            break
+        b_end = samples[k + 1]
+        inner = switches[(switches > t) & (switches < b_end)]
+        for a, b in zip(np.concatenate([[t], inner]), np.concatenate([inner, [b_end]]), strict=True):
+            t_window = 0.5 * (a + b)
+
+            def rhs(tt, x, t_window=t_window, a1=a1, a2=a2):
+                return plant_rhs_kernel(tt, t_window, x[0], x[1], a1, a2, pc, loads, -1)
+
+            sol = solve_ivp(rhs, (a, b), y, t_eval=[b], **kwargs)
+            nfev += sol.nfev
+            if sol.status != 0 or not np.all(np.isfinite(sol.y)):
+                raise _failure(sol, a, y)
+            y = sol.y[:, -1].copy()
+    info = {
+        "nfev": nfev,
+        "method": scenario.solver.method,
+        "rtol": scenario.solver.rtol,
+        "atol": scenario.solver.atol,
+        "controller_rate": spec.options.sample_rate,
+    }
+    return states, acts, control, info
+
+
+def _closed_loop_arrays(scenario, n):
+    """Controller constants, references and fresh state for a run with n samples."""
+    spec = scenario.activation
+    return (
+        spec.constants(),
+        spec.position.table(),
+        spec.stiffness.table(),
+        np.zeros(STATE_SIZE),
+        np.zeros(spec.window_samples),
+        np.empty((n, len(CONTROLLER_SIGNALS))),
+        spec.options.activation_limit,
+    )
+
+
+def _fixed(scenario, pc, loads, samples, switches):
+    """The compiled fixed-step engine (:mod:`antagonist.fixed_step`)."""
+    dt = scenario.solver.dt
+    grid, substeps, record = step_grid(samples, switches, dt)
+    closed = isinstance(scenario.activation, ControllerSpec)
+    n = samples.size
+    if closed:
+        cc, position, stiffness, state, ring, control, limit = _closed_loop_arrays(scenario, n)
+        schedule, linear = np.zeros((1, 3)), False
+    else:
+        cc, position, stiffness, state, ring, control, limit = _OPEN_LOOP_DUMMIES
+        schedule, linear = scenario.activation.table(), scenario.activation.linear
+    out = np.empty((n, 4))
+    fail = np.zeros(3)
+    code = run_fixed_step_kernel(
+        grid,
+        substeps,
+        record,
+        scenario.initial.alpha,
+        scenario.initial.omega,
+        pc,
+        loads,
+        schedule,
+        linear,
+        closed,
+        cc,
+        position,
+        stiffness,
+        state,
+        ring,
+        limit,
+        out,
+        control,
+        fail,
+    )
+    if code:
+        t, x, w = fail
+        if not closed or (code == 1 and not np.all(np.isfinite([x, w]))):
+            raise SimulationError(
+                f"the run diverged at t = {t:.4f} s: the state is not finite; state alpha = "
+                f"{x:.6g} rad, omega = {w:.6g} rad/s"
+            )
+        row = control[int(np.searchsorted(samples, t - 1e-12))]
+        raise SimulationError(divergence_message(code, t, x, w, row, limit))
+    info = {"dt": dt, "steps": int(substeps.sum()), "grid_points": int(grid.size)}
+    if closed:
+        info["controller_rate"] = scenario.activation.options.sample_rate
+        return out[:, :2], out[:, 2:4], control, info
+    return out[:, :2], None, None, info
 
 
 @kernel
-def _signals_kernel(t, alpha, omega, pc, loads, schedule, linear, row_owner, n_loads, out, per_load):
+def _schedule_kernel(t, schedule, linear, out):
+    for i in range(t.size):
+        out[i, 0], out[i, 1] = activation_kernel(t[i], t[i], schedule, linear)
+
+
+def _schedule_activations(samples, schedule: ActivationSchedule) -> np.ndarray:
+    out = np.empty((samples.size, 2))
+    _schedule_kernel(samples, schedule.table(), schedule.linear, out)
+    return out
+
+
+@kernel
+def _signals_kernel(t, alpha, omega, acts, pc, loads, row_owner, n_loads, out, per_load):
     r = pc.r
     for i in range(t.size):
         x, w, ti = alpha[i], omega[i], t[i]
-        a1, a2 = activation_kernel(ti, ti, schedule, linear)
+        a1, a2 = acts[i, 0], acts[i, 1]
         out[i, 0] = a1
         out[i, 1] = a2
         out[i, 2] = muscle_force_kernel(pc.extensor.l_off + r * x, -r * w, a1, pc.extensor)
@@ -178,7 +359,7 @@ def load_signal_names(loads) -> list[str]:
     return [f"tau_{k}" if kinds.count(k) == 1 else f"tau_{k}_{kinds[:i].count(k)}" for i, k in enumerate(kinds)]
 
 
-def _signals(samples, states, pc, loads, schedule, linear, scenario):
+def _signals(samples, states, acts, pc, loads, scenario):
     acting = [ld for ld in scenario.loads if ld.rows(pc.length)]  # a LoadMass acts through tau_G
     owner = np.array([i for i, ld in enumerate(acting) for _ in ld.rows(pc.length)], dtype=np.int64)
     n = samples.size
@@ -186,7 +367,7 @@ def _signals(samples, states, pc, loads, schedule, linear, scenario):
     per_load = np.empty((n, len(acting)))
     alpha = np.ascontiguousarray(states[:, 0])
     omega = np.ascontiguousarray(states[:, 1])
-    _signals_kernel(samples, alpha, omega, pc, loads, schedule, linear, owner, len(acting), out, per_load)
+    _signals_kernel(samples, alpha, omega, np.ascontiguousarray(acts), pc, loads, owner, len(acting), out, per_load)
     signals = {"alpha": alpha, "omega": omega}
     signals.update({name: out[:, j].copy() for j, name in enumerate(_DERIVED)})
     for j, name in enumerate(load_signal_names(acting)):
