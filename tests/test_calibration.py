@@ -19,9 +19,7 @@ def test_viscosity_scales_inversely_with_v_max(paper):
 
 def test_stiffness_and_viscosity_together(paper):
     fit = ag.calibrate(
-        paper,
-        {"max_stiffness": 35.0, "max_viscosity": 4.0},
-        free=["flexor.f_max", ("extensor.v_max", "flexor.v_max")],
+        paper, {"max_stiffness": 35.0, "max_viscosity": 4.0}, free=["flexor.f_max", ("extensor.v_max", "flexor.v_max")]
     )
     assert fit.success
     assert ag.max_stiffness(fit.plant)[0] == pytest.approx(35.0, rel=1e-6)

@@ -35,16 +35,7 @@ def test_equilibrium_infeasible_is_reported_not_clipped(capsys):
 
 def test_equilibrium_for_a_wanted_stiffness(capsys):
     out = run_json(
-        capsys,
-        "equilibrium",
-        "--alpha",
-        "-0.4",
-        "--stiffness",
-        "15",
-        "--load-force",
-        "-15",
-        "--load-mass",
-        "3",
+        capsys, "equilibrium", "--alpha", "-0.4", "--stiffness", "15", "--load-force", "-15", "--load-mass", "3"
     )
     assert out["stiffness"] == pytest.approx(15.0)
     assert out["feasible"] is True
@@ -58,18 +49,7 @@ def test_stiffness_command_keys(capsys):
     # B jumps at omega = 0: the lengthening muscle's F_V slope is ~5x steeper.
     assert out["viscosity_extending"] != pytest.approx(out["viscosity_flexing"], rel=0.1)
     moving = run_json(
-        capsys,
-        "stiffness",
-        "--alpha",
-        "0.2",
-        "--omega",
-        "1",
-        "--a1",
-        "1",
-        "--a2",
-        "1",
-        "--params",
-        "calibrated",
+        capsys, "stiffness", "--alpha", "0.2", "--omega", "1", "--a1", "1", "--a2", "1", "--params", "calibrated"
     )
     assert moving["viscosity"] == moving["viscosity_flexing"] == moving["viscosity_extending"]
     assert moving["params"] == "calibrated"
@@ -88,20 +68,11 @@ def test_human_readable_output(capsys):
         (["stiffness", "--alpha", "0", "--a1", "1.5", "--a2", "0"], "--a1: must be in [0, 1], got 1.5"),
         (["stiffness", "--alpha", "nan", "--a1", "1", "--a2", "0"], "--alpha: must be finite [rad], got nan"),
         (["stiffness", "--alpha", "abc", "--a1", "1", "--a2", "0"], "--alpha: must be a number, got 'abc'"),
-        (
-            ["equilibrium", "--alpha", "0", "--a1", "1", "--load-mass", "-3"],
-            "--load-mass: must be >= 0 [kg], got -3",
-        ),
-        (
-            ["equilibrium", "--alpha", "0", "--a1", "1", "--params", "fast"],
-            "--params: invalid choice: 'fast'",
-        ),
+        (["equilibrium", "--alpha", "0", "--a1", "1", "--load-mass", "-3"], "--load-mass: must be >= 0 [kg], got -3"),
+        (["equilibrium", "--alpha", "0", "--a1", "1", "--params", "fast"], "--params: invalid choice: 'fast'"),
         (["equilibrium", "--alpha", "0"], "one of the arguments --a1 --a2 --stiffness is required"),
         (["equilibrium", "--alpha", "0", "--a1", "1", "--a2", "1"], "not allowed with argument"),
-        (
-            ["stiffness", "--alpha", "0", "--a1", "1", "--a2", "1", "--bogus"],
-            "unrecognized arguments: --bogus",
-        ),
+        (["stiffness", "--alpha", "0", "--a1", "1", "--a2", "1", "--bogus"], "unrecognized arguments: --bogus"),
         (["frobnicate"], "invalid choice: 'frobnicate'"),
     ],
 )

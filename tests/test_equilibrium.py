@@ -55,8 +55,7 @@ def test_flexor_without_active_force_is_undetermined(paper):
 
 
 @pytest.mark.parametrize(
-    ("alpha", "k_target", "force", "mass"),
-    [(-0.4, 15.0, -15.0, 3.0), (0.3, 20.0, 0.0, 0.0), (-0.8, 8.0, 5.0, 1.0)],
+    ("alpha", "k_target", "force", "mass"), [(-0.4, 15.0, -15.0, 3.0), (0.3, 20.0, 0.0, 0.0), (-0.8, 8.0, 5.0, 1.0)]
 )
 def test_coactivation_solve_verified_by_forward_functions(paper, alpha, k_target, force, mass):
     eq = ag.solve_coactivation(paper, alpha, k_target, load_force=force, load_mass=mass)

@@ -71,15 +71,9 @@ def test_key_paths(paper):
     ("call", "message"),
     [
         (lambda p: ag.joint_stiffness(p, 0.0, 0.0, 1.5, 0.0), r"a1: must be in \[0, 1\], got 1.5"),
-        (
-            lambda p: ag.net_torque(p, 0.0, 0.0, 0.2, [0.1, -0.2]),
-            r"a2: must be in \[0, 1\], got -0.2 at index \(1,\)",
-        ),
+        (lambda p: ag.net_torque(p, 0.0, 0.0, 0.2, [0.1, -0.2]), r"a2: must be in \[0, 1\], got -0.2 at index \(1,\)"),
         (lambda p: ag.net_torque(p, math.nan, 0.0, 0.2, 0.2), r"alpha: must be finite \[rad\], got nan"),
-        (
-            lambda p: ag.solve_equilibrium(p, -0.4, a1=0.5, load_mass=-3),
-            r"load_mass: must be >= 0 \[kg\], got -3",
-        ),
+        (lambda p: ag.solve_equilibrium(p, -0.4, a1=0.5, load_mass=-3), r"load_mass: must be >= 0 \[kg\], got -3"),
         (lambda p: ag.solve_equilibrium(p, -0.4, a1=0.5, a2=0.5), "give exactly one of a1 and a2"),
         (lambda p: ag.linearize(p, -0.4, 0.5, 1.01), r"a2: must be in \[0, 1\]"),
         (lambda p: ag.gravity_torque(p, 0.0, load_mass=-1.0), r"load_mass: must be >= 0 \[kg\]"),

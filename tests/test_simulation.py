@@ -6,6 +6,9 @@ import pytest
 
 import antagonist as ag
 
+REFERENCE = ag.SolverOptions(engine="reference")
+FIXED = ag.SolverOptions(engine="fixed")
+
 
 def conservative_plant(paper):
     # F_V made identically 1 (V_max huge), stops off: only gravity and passive elasticity
@@ -13,13 +16,15 @@ def conservative_plant(paper):
     return paper.replace({"extensor.v_max": 1e15, "flexor.v_max": 1e15, "joint.limits.enabled": False})
 
 
-def test_energy_is_conserved_without_activation_or_damping(paper):
+@pytest.mark.parametrize("solver", [REFERENCE, FIXED], ids=["reference", "fixed"])
+def test_energy_is_conserved_without_activation_or_damping(paper, solver):
     plant = conservative_plant(paper)
     sc = ag.Scenario(
         plant=plant,
         duration=5.0,
         activation=ag.ActivationSchedule.constant(0.0, 0.0),
         initial=ag.InitialState(alpha=0.5, omega=5.0),
+        solver=solver,
     )
     res = ag.simulate(sc)
     energy = 0.5 * plant.joint.inertia * res.omega**2 + ag.potential_energy(plant, res.alpha)
@@ -39,7 +44,8 @@ def test_potential_energy_is_the_integral_of_the_conservative_torques(paper):
     np.testing.assert_allclose(-d_u, torque, rtol=1e-6, atol=1e-7)
 
 
-def test_a_short_pulse_changes_angular_momentum_by_its_impulse(paper):
+@pytest.mark.parametrize("solver", [REFERENCE, FIXED], ids=["reference", "fixed"])
+def test_a_short_pulse_changes_angular_momentum_by_its_impulse(paper, solver):
     # No gravity, no activation, no stops, and alpha in (-1.16, 0) where both muscles are
     # slack: the pulse is the only torque. A 1 ms pulse at an odd time is not stepped over.
     plant = paper.replace({"joint.gravity": False, "joint.limits.enabled": False})
@@ -62,7 +68,7 @@ def test_a_short_pulse_changes_angular_momentum_by_its_impulse(paper):
 
 def _fig3_high(rtol, atol):
     sc = ag.load_scenario(ag.bundled_scenario("fig3-high"))
-    return ag.simulate(sc.replace(solver=ag.SolverOptions(rtol=rtol, atol=atol)))
+    return ag.simulate(sc.replace(solver=ag.SolverOptions(engine="reference", rtol=rtol, atol=atol)))
 
 
 def test_result_converges_as_tolerances_tighten():
@@ -71,11 +77,13 @@ def test_result_converges_as_tolerances_tighten():
     assert errors[0] > errors[1] > errors[2]
     assert errors[2] < 1e-7
     # The default tolerances sit at the converged end.
-    assert np.max(np.abs(ag.simulate(ag.load_scenario(ag.bundled_scenario("fig3-high"))).alpha - ref)) < 1e-7
+    default = ag.simulate(ag.load_scenario(ag.bundled_scenario("fig3-high")).replace(solver=REFERENCE))
+    assert np.max(np.abs(default.alpha - ref)) < 1e-7
 
 
-def test_same_scenario_same_numbers_bit_for_bit():
-    sc = ag.load_scenario(ag.bundled_scenario("fig3-medium"))
+@pytest.mark.parametrize("solver", [REFERENCE, FIXED], ids=["reference", "fixed"])
+def test_same_scenario_same_numbers_bit_for_bit(solver):
+    sc = ag.load_scenario(ag.bundled_scenario("fig3-medium")).replace(solver=solver)
     a, b = ag.simulate(sc), ag.simulate(sc)
     for name in a.signals:
         assert np.array_equal(a.signals[name], b.signals[name]), name

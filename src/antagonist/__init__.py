@@ -17,13 +17,7 @@ from .activation import ActivationSchedule
 from .bundled import bundled_scenario, bundled_scenarios
 from .calibration import METRICS, CalibrationResult, calibrate, max_stiffness, max_viscosity
 from .constants import MuscleConstants, PlantConstants
-from .equilibrium import (
-    Equilibrium,
-    StiffnessRange,
-    solve_coactivation,
-    solve_equilibrium,
-    stiffness_range,
-)
+from .equilibrium import Equilibrium, StiffnessRange, solve_coactivation, solve_equilibrium, stiffness_range
 from .errors import AntagonistError, SimulationError, ValidationError
 from .joint import (
     angular_acceleration,

@@ -19,11 +19,32 @@ import functools
 import numba
 import numpy as np
 
-__all__ = ["elementwise", "kernel"]
+__all__ = ["array_kernel", "elementwise", "kernel", "loop_kernel"]
 
 
 def kernel(fn):
-    """Compile a scalar physics function for use inside compiled loops."""
+    """Compile a scalar physics function (scalars and NamedTuples in, scalars out)."""
+    return numba.njit(cache=True, nogil=True, error_model="numpy")(fn)
+
+
+def array_kernel(fn):
+    """Compile a small kernel that takes arrays (load tables, schedules); inlined into callers.
+
+    A call that is not inlined reference-counts each array argument, and those updates
+    cost more than the arithmetic of these kernels (an RK4 step of this plant: 0.57 us
+    with the array-taking kernels called, 0.17 us with them inlined). Inlining every
+    scalar kernel as well gave no measurable gain and made the first compilation several
+    times longer, so scalar kernels are plain :func:`kernel` calls.
+    """
+    return numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")(fn)
+
+
+def loop_kernel(fn):
+    """Compile a driver (a stepping loop, an integrator step, a controller sample).
+
+    Drivers are not inlined: they run a few times per step, and inlining them would
+    multiply the compiled code (and the compile time) for no measurable gain.
+    """
     return numba.njit(cache=True, nogil=True, error_model="numpy")(fn)
 
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._jit import kernel
+from ._jit import array_kernel
 from .errors import ValidationError
 from .validation import UNIT_INTERVAL, Bounds, Validated, param
 
@@ -73,14 +73,14 @@ class ActivationSchedule(Validated):
         return self.interpolation == "linear"
 
 
-@kernel
+@array_kernel
 def activation_kernel(t, t_window, table, linear):
     """(a1, a2) of a schedule table at time ``t``; ``t_window`` picks the interval (see loads)."""
     n = table.shape[0]
     i = 0
     while i + 1 < n and table[i + 1, 0] <= t_window:
         i += 1
-    if not linear or i + 1 >= n or t_window < table[0, 0]:
+    if (not linear) | (i + 1 >= n) | (t_window < table[0, 0]):
         return table[i, 1], table[i, 2]
     t0, t1 = table[i, 0], table[i + 1, 0]
     w = (t - t0) / (t1 - t0)

@@ -107,9 +107,7 @@ def _build_parser() -> argparse.ArgumentParser:
     given.add_argument("--a1", type=_ACTIVATION, help="extensor activation in [0, 1]; solve a2")
     given.add_argument("--a2", type=_ACTIVATION, help="flexor activation in [0, 1]; solve a1")
     given.add_argument(
-        "--stiffness",
-        type=_number(Bounds(), "Nm/rad"),
-        help="wanted joint stiffness [Nm/rad]; solve a1 and a2",
+        "--stiffness", type=_number(Bounds(), "Nm/rad"), help="wanted joint stiffness [Nm/rad]; solve a1 and a2"
     )
     p.add_argument(
         "--load-force",

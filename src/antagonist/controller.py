@@ -43,7 +43,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._jit import kernel
+from ._jit import array_kernel, kernel, loop_kernel
 from .errors import ValidationError
 from .joint import joint_stiffness_kernel
 from .paper import TABLE_4
@@ -125,10 +125,7 @@ class ControllerGains(Validated):
 #: Named gain sets. ``paper``: Table 4 as printed. ``sample-sum``: Table 4 with c_S
 #: multiplied by 1000, i.e. (17)'s integral read as a plain sum of 1 ms samples
 #: (MODEL.md 5.3); with the literal c_S the adaptation is too small to see.
-GAIN_PRESETS = {
-    "paper": ControllerGains(),
-    "sample-sum": ControllerGains(c_s=TABLE_4["c_S"] / 1e-3),
-}
+GAIN_PRESETS = {"paper": ControllerGains(), "sample-sum": ControllerGains(c_s=TABLE_4["c_S"] / 1e-3)}
 
 
 def gain_preset(name: str) -> ControllerGains:
@@ -292,7 +289,7 @@ class ControllerConstants(NamedTuple):
 # ------------------------------------------------------------------------------ blocks
 
 
-@kernel
+@array_kernel
 def reference_kernel(t, table):
     """A piecewise reference (:class:`Reference`) at time t."""
     i = 0
@@ -302,7 +299,7 @@ def reference_kernel(t, table):
     return table[i, 1] + table[i, 2] * s + table[i, 3] * math.sin(table[i, 4] * s + table[i, 5])
 
 
-@kernel
+@array_kernel
 def reference_rate_kernel(t, table):
     """dr/dt of a piecewise reference at time t."""
     i = 0
@@ -356,9 +353,9 @@ def stiffness_pi_kernel(error_k, integral, dt, c_p_k, c_i_k, a_alpha1, a_alpha2,
     new = integral + error_k * dt
     a_k = c_p_k * error_k + c_i_k * new
     if anti_windup != 0.0:
-        up = error_k > 0.0 and a_alpha1 + a_k >= 1.0 and a_alpha2 + a_k >= 1.0
-        down = error_k < 0.0 and a_alpha1 + a_k <= 0.0 and a_alpha2 + a_k <= 0.0
-        if up or down:
+        up = (error_k > 0.0) & (a_alpha1 + a_k >= 1.0) & (a_alpha2 + a_k >= 1.0)
+        down = (error_k < 0.0) & (a_alpha1 + a_k <= 0.0) & (a_alpha2 + a_k <= 0.0)
+        if up | down:
             new = integral
             a_k = c_p_k * error_k + c_i_k * new
     return a_k, new
@@ -373,7 +370,7 @@ def _loop_residual(a_k, a_alpha1, a_alpha2, k_star, gain, offset, k00, k10, k01)
     return a_k - gain * (k_star - k) - offset
 
 
-@kernel
+@loop_kernel
 def solve_stiffness_loop_kernel(alpha, omega, a_alpha1, a_alpha2, k_star, gain, offset, pc):
     """The co-activation a_K with a_K = gain · (K* − K_comp(a1, a2)) + offset, solved exactly.
 
@@ -404,7 +401,7 @@ def adaptation_kernel(window_sum, tau_load, c_s):
     return c_s * window_sum if tau_load != 0.0 else 0.0
 
 
-@kernel
+@loop_kernel
 def _solved_pi(alpha, omega, a_alpha1, a_alpha2, k_star, integral, cc, pc):
     """PI (18)-(19) with K_comp evaluated at the activations it produces (backward-Euler integral).
 
@@ -416,9 +413,9 @@ def _solved_pi(alpha, omega, a_alpha1, a_alpha2, k_star, integral, cc, pc):
     a_k = solve_stiffness_loop_kernel(alpha, omega, a_alpha1, a_alpha2, k_star, gain, cc.c_i_k * integral, pc)
     k_comp = joint_stiffness_kernel(alpha, omega, renshaw_kernel(a_alpha1, a_k), renshaw_kernel(a_alpha2, a_k), pc)
     e_k = k_star - k_comp
-    up = e_k > 0.0 and a_alpha1 + a_k >= 1.0 and a_alpha2 + a_k >= 1.0
-    down = e_k < 0.0 and a_alpha1 + a_k <= 0.0 and a_alpha2 + a_k <= 0.0
-    if cc.anti_windup != 0.0 and (up or down):
+    up = (e_k > 0.0) & (a_alpha1 + a_k >= 1.0) & (a_alpha2 + a_k >= 1.0)
+    down = (e_k < 0.0) & (a_alpha1 + a_k <= 0.0) & (a_alpha2 + a_k <= 0.0)
+    if (cc.anti_windup != 0.0) & (up | down):
         a_k = solve_stiffness_loop_kernel(alpha, omega, a_alpha1, a_alpha2, k_star, cc.c_p_k, cc.c_i_k * integral, pc)
         a1, a2 = renshaw_kernel(a_alpha1, a_k), renshaw_kernel(a_alpha2, a_k)
         return a_k, integral, joint_stiffness_kernel(alpha, omega, a1, a2, pc)
@@ -445,7 +442,7 @@ CONTROLLER_SIGNALS = (
 )
 
 
-@kernel
+@loop_kernel
 def controller_step_kernel(t, alpha, omega, tau_load, pc, cc, position, stiffness, state, ring, out):
     """One controller sample: updates ``state`` and ``ring`` in place, fills ``out``.
 
@@ -523,11 +520,11 @@ MAX_SPEED = 1e4
 _I_A_ALPHA1, _I_A_ALPHA2, _I_A_K = (CONTROLLER_SIGNALS.index(n) for n in ("a_alpha1", "a_alpha2", "a_k"))
 
 
-@kernel
+@loop_kernel
 def divergence_kernel(alpha, omega, row, limit):
     """0 if a closed-loop sample looks sane, else a code: 1 not finite, 2 |ω| > MAX_SPEED,
     3/4/5 |a_α1| / |a_α2| / |a_K| above ``limit`` (activations live in [0, 1])."""
-    if not (math.isfinite(alpha) and math.isfinite(omega)):
+    if not (math.isfinite(alpha) & math.isfinite(omega)):
         return 1
     for j in range(row.shape[0]):
         if not math.isfinite(row[j]):

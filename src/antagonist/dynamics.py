@@ -7,34 +7,32 @@ from the load table (:mod:`antagonist.loads`).
 
 from __future__ import annotations
 
-from ._jit import kernel
+from ._jit import array_kernel
 from .activation import activation_kernel
 from .joint import angular_acceleration_kernel, limit_contact_kernel
 from .loads import CONTACT_BIT_OFFSET, MAX_CONTACT_ROWS, external_torque_kernel, obstacle_contact_kernel
 
-__all__ = ["contacts_kernel", "open_loop_rhs_kernel", "plant_rhs_kernel"]
+__all__ = ["contacts_kernel", "rhs_kernel"]
 
 
-@kernel
-def plant_rhs_kernel(t, t_window, alpha, omega, a1, a2, pc, loads, contacts):
-    """(dα/dt, dω/dt) of (7) with given activations and the load table ``loads``.
+@array_kernel
+def rhs_kernel(t, t_window, alpha, omega, a1, a2, pc, loads, schedule, linear, use_schedule, contacts):
+    """(dα/dt, dω/dt) of (7): the plant, its activations and its loads wired together.
 
-    ``contacts = -1`` lets every contact (stops, obstacles) follow the state; a contact
-    word from :func:`contacts_kernel` holds them fixed instead, which the fixed-step
-    engine does over a step so that each step sees one smooth right-hand side.
+    The activations are (a1, a2) as given (a controller's held output) or, with
+    ``use_schedule``, those of the schedule table at t (``linear``: interpolated). The load
+    torque comes from the load table. ``contacts = -1`` lets every contact (stops,
+    obstacles) follow the state; a contact word from :func:`contacts_kernel` holds them
+    fixed instead, which the fixed-step engine does over a step so that each step sees
+    one smooth right-hand side.
     """
+    if use_schedule:
+        a1, a2 = activation_kernel(t, t_window, schedule, linear)
     tau_load = external_torque_kernel(t, t_window, alpha, omega, loads, contacts)
     return omega, angular_acceleration_kernel(alpha, omega, a1, a2, tau_load, pc, contacts)
 
 
-@kernel
-def open_loop_rhs_kernel(t, t_window, alpha, omega, pc, loads, schedule, linear, contacts):
-    """(dα/dt, dω/dt) with the activations of a schedule table."""
-    a1, a2 = activation_kernel(t, t_window, schedule, linear)
-    return plant_rhs_kernel(t, t_window, alpha, omega, a1, a2, pc, loads, contacts)
-
-
-@kernel
+@array_kernel
 def contacts_kernel(t_window, alpha, omega, pc, loads):
     """The contact word at (α, ω): bits 0-1 the pushing stop (1 upper, 2 lower), bit 2 + k
     whether obstacle row k of the load table pushes (k < MAX_CONTACT_ROWS).
@@ -44,6 +42,6 @@ def contacts_kernel(t_window, alpha, omega, pc, loads):
     """
     word = limit_contact_kernel(alpha, omega, pc)
     for k in range(min(loads.shape[0], MAX_CONTACT_ROWS)):
-        if obstacle_contact_kernel(loads[k], t_window, alpha, omega):
+        if obstacle_contact_kernel(loads, k, t_window, alpha, omega):
             word |= 1 << (k + CONTACT_BIT_OFFSET)
     return word

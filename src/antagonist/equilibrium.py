@@ -30,13 +30,7 @@ from .joint import gravity_torque, joint_stiffness, limit_torque, net_torque
 from .parameters import PlantParams
 from .validation import Bounds, check_activation, check_array, check_number
 
-__all__ = [
-    "Equilibrium",
-    "StiffnessRange",
-    "solve_coactivation",
-    "solve_equilibrium",
-    "stiffness_range",
-]
+__all__ = ["Equilibrium", "StiffnessRange", "solve_coactivation", "solve_equilibrium", "stiffness_range"]
 
 _NON_NEGATIVE = Bounds(ge=0.0)
 

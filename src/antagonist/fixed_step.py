@@ -13,16 +13,18 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._jit import kernel
+from ._jit import array_kernel, loop_kernel
 from .controller import controller_step_kernel, divergence_kernel
-from .dynamics import contacts_kernel, open_loop_rhs_kernel, plant_rhs_kernel
-from .loads import OBSTACLE, external_torque_kernel
+from .dynamics import contacts_kernel, rhs_kernel
+from .loads import external_torque_kernel
 
 __all__ = [
+    "events_kernel",
     "hybrid_step_kernel",
     "rk4_step_kernel",
     "run_fixed_step_kernel",
     "step_grid",
+    "step_through_events_kernel",
 ]
 
 
@@ -40,70 +42,103 @@ def step_grid(samples: np.ndarray, switches: np.ndarray, dt: float):
     return grid, substeps, record
 
 
-@kernel
-def _derivatives(t, t_window, x, w, a1, a2, pc, loads, schedule, linear, closed, contacts):
-    if closed:
-        return plant_rhs_kernel(t, t_window, x, w, a1, a2, pc, loads, contacts)
-    return open_loop_rhs_kernel(t, t_window, x, w, pc, loads, schedule, linear, contacts)
+# Classical RK4 as a loop over its stages, so that the right-hand side is compiled (inlined)
+# once per step function rather than four times.
+_NODES = (0.0, 0.5, 0.5, 1.0)
+_WEIGHTS = (1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0)
 
 
-@kernel
-def rk4_step_kernel(t, h, t_window, x, w, a1, a2, pc, loads, schedule, linear, closed, contacts):
+@array_kernel
+def rk4_step_kernel(t, h, t_window, x, w, a1, a2, pc, loads, schedule, linear, use_schedule, contacts):
     """One classical Runge-Kutta step of (7) from (x, w) = (α, ω) at t over h, the contacts held."""
-    args = (a1, a2, pc, loads, schedule, linear, closed, contacts)
-    k1x, k1w = _derivatives(t, t_window, x, w, *args)
-    k2x, k2w = _derivatives(t + 0.5 * h, t_window, x + 0.5 * h * k1x, w + 0.5 * h * k1w, *args)
-    k3x, k3w = _derivatives(t + 0.5 * h, t_window, x + 0.5 * h * k2x, w + 0.5 * h * k2w, *args)
-    k4x, k4w = _derivatives(t + h, t_window, x + h * k3x, w + h * k3w, *args)
-    return (x + h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x), w + h / 6.0 * (k1w + 2.0 * k2w + 2.0 * k3w + k4w))
+    sx, sw = x, w
+    acc_x, acc_w = 0.0, 0.0
+    for stage in range(4):
+        dx, dw = rhs_kernel(
+            t + _NODES[stage] * h, t_window, sx, sw, a1, a2, pc, loads, schedule, linear, use_schedule, contacts
+        )
+        acc_x += _WEIGHTS[stage] * dx
+        acc_w += _WEIGHTS[stage] * dw
+        if stage < 3:
+            sx = x + _NODES[stage + 1] * h * dx
+            sw = w + _NODES[stage + 1] * h * dw
+    return x + h * acc_x, w + h * acc_w
 
 
 _LOCATE_ITERATIONS = 40  # bisection halvings: a 1 ms step is resolved to ~1e-15 s
 _MAX_EVENTS_PER_STEP = 8
-_MOVING_UP = 1 << 62  # event bit: ω > 0. F_V's slope jumps at ω = 0 (a kink in the right-hand side)
+# Event bits for the direction of motion: F_V's slope jumps at ω = 0, a kink in the
+# right-hand side. |ω| below _AT_REST counts as neither, so that a lever at rest, whose ω
+# jitters around 0 by rounding, does not trigger an event every step.
+_MOVING_UP = 1 << 62
+_MOVING_DOWN = 1 << 61
+_MOTION = _MOVING_UP | _MOVING_DOWN
+_AT_REST = 1e-9  # rad/s
 
 
-@kernel
-def _events(t_window, x, w, pc, loads):
-    """The contact word plus the sign of ω: where it changes, the right-hand side is not smooth."""
+@array_kernel
+def events_kernel(t_window, x, w, pc, loads):
+    """The contact word plus the direction of motion: where it changes, the right-hand side is not smooth."""
     word = contacts_kernel(t_window, x, w, pc, loads)
-    return word | _MOVING_UP if w > 0.0 else word
+    if w > _AT_REST:
+        return word | _MOVING_UP
+    if w < -_AT_REST:
+        return word | _MOVING_DOWN
+    return word
 
 
-@kernel
-def hybrid_step_kernel(t, h, t_window, x, w, a1, a2, pc, loads, schedule, linear, closed, has_contacts):
+@array_kernel
+def hybrid_step_kernel(t, h, t_window, x, w, a1, a2, pc, loads, schedule, linear, use_schedule, word):
     """An RK4 step of size h that stops wherever the right-hand side is not smooth.
 
     Those instants are where a contact (joint stop, obstacle) switches on or off, a jump
-    with a damped contact, and where ω changes sign (F_V's slope jumps: a kink). The step
-    is taken with the contacts of its start held fixed. If the event word at its end
-    differs, the switching instant is found by bisection on the same trajectory, the
-    state is advanced to it, and the rest of the step is taken from there.
+    with a damped contact, and where the lever reverses (F_V's slope jumps at ω = 0: a
+    kink). ``word`` is :func:`events_kernel` at the start; the step is taken with the
+    contacts it holds, which keeps the right-hand side smooth over the step. If the word at
+    the end differs, :func:`step_through_events_kernel` redoes the step event by event.
+    Returns the new state and its event word.
+    """
+    x1, w1 = rk4_step_kernel(t, h, t_window, x, w, a1, a2, pc, loads, schedule, linear, use_schedule, word & ~_MOTION)
+    end = events_kernel(t_window, x1, w1, pc, loads)
+    if end == word:
+        return x1, w1, end
+    return step_through_events_kernel(t, h, t_window, x, w, a1, a2, pc, loads, schedule, linear, use_schedule, word)
+
+
+@loop_kernel
+def step_through_events_kernel(t, h, t_window, x, w, a1, a2, pc, loads, schedule, linear, use_schedule, word):
+    """The rare path of :func:`hybrid_step_kernel`: a step over which the event word changes.
+
+    The switching instant is found by bisection on the held-contact trajectory (each trial
+    one RK4 step from the start, on the smooth side of the switch), the state is advanced
+    to just past it, and the rest of the step is taken from there, up to
+    _MAX_EVENTS_PER_STEP times.
     """
     remaining = h
     for _ in range(_MAX_EVENTS_PER_STEP):
-        state = _events(t_window, x, w, pc, loads)
-        held = state & ~_MOVING_UP if has_contacts else -1
-        x1, w1 = rk4_step_kernel(t, remaining, t_window, x, w, a1, a2, pc, loads, schedule, linear, closed, held)
-        if _events(t_window, x1, w1, pc, loads) == state:
-            return x1, w1
+        held = word & ~_MOTION
+        x1, w1 = rk4_step_kernel(t, remaining, t_window, x, w, a1, a2, pc, loads, schedule, linear, use_schedule, held)
+        if events_kernel(t_window, x1, w1, pc, loads) == word:
+            return x1, w1, word
         lo, hi = 0.0, remaining
         for _ in range(_LOCATE_ITERATIONS):
             mid = 0.5 * (lo + hi)
-            xm, wm = rk4_step_kernel(t, mid, t_window, x, w, a1, a2, pc, loads, schedule, linear, closed, held)
-            if _events(t_window, xm, wm, pc, loads) == state:
+            xm, wm = rk4_step_kernel(t, mid, t_window, x, w, a1, a2, pc, loads, schedule, linear, use_schedule, held)
+            if events_kernel(t_window, xm, wm, pc, loads) == word:
                 lo = mid
             else:
                 hi = mid
-        x, w = rk4_step_kernel(t, hi, t_window, x, w, a1, a2, pc, loads, schedule, linear, closed, held)
+        x, w = rk4_step_kernel(t, hi, t_window, x, w, a1, a2, pc, loads, schedule, linear, use_schedule, held)
+        word = events_kernel(t_window, x, w, pc, loads)
         t += hi
         remaining -= hi
         if remaining <= 0.0:
-            return x, w
-    return rk4_step_kernel(t, remaining, t_window, x, w, a1, a2, pc, loads, schedule, linear, closed, -1)
+            return x, w, word
+    x, w = rk4_step_kernel(t, remaining, t_window, x, w, a1, a2, pc, loads, schedule, linear, use_schedule, -1)
+    return x, w, events_kernel(t_window, x, w, pc, loads)
 
 
-@kernel
+@loop_kernel
 def run_fixed_step_kernel(
     grid,
     substeps,
@@ -135,10 +170,7 @@ def run_fixed_step_kernel(
     a1 = 0.0
     a2 = 0.0
     n = grid.size
-    has_contacts = pc.limits_on != 0.0
-    for k in range(loads.shape[0]):
-        if loads[k, 0] == OBSTACLE:
-            has_contacts = True
+    use_schedule = not closed
     for i in range(n):
         t = grid[i]
         r = record[i]
@@ -160,11 +192,12 @@ def run_fixed_step_kernel(
         m = substeps[i]
         h = span / m
         t_window = t + 0.5 * span
+        word = events_kernel(t_window, x, w, pc, loads)
         for s in range(m):
-            x, w = hybrid_step_kernel(
-                t + s * h, h, t_window, x, w, a1, a2, pc, loads, schedule, linear, closed, has_contacts
+            x, w, word = hybrid_step_kernel(
+                t + s * h, h, t_window, x, w, a1, a2, pc, loads, schedule, linear, use_schedule, word
             )
-        if not (np.isfinite(x) and np.isfinite(w)):
+        if not (np.isfinite(x) & np.isfinite(w)):
             fail[0], fail[1], fail[2] = grid[i + 1], x, w
             return 1
     return 0

@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from ._jit import kernel
+from ._jit import kernel, loop_kernel
 from .muscle import (
     force_length_active_kernel,
     force_length_active_slope_kernel,
@@ -134,10 +134,12 @@ def limit_contact_kernel(alpha, omega, pc):
     """
     if pc.limits_on == 0.0:
         return 0
-    if alpha > pc.alpha_max and pc.limit_stiffness * (alpha - pc.alpha_max) + pc.limit_damping * omega > 0.0:
-        return 1
-    if alpha < pc.alpha_min and pc.limit_stiffness * (pc.alpha_min - alpha) - pc.limit_damping * omega > 0.0:
-        return 2
+    if alpha > pc.alpha_max:
+        if pc.limit_stiffness * (alpha - pc.alpha_max) + pc.limit_damping * omega > 0.0:
+            return 1
+    elif alpha < pc.alpha_min:
+        if pc.limit_stiffness * (pc.alpha_min - alpha) - pc.limit_damping * omega > 0.0:
+            return 2
     return 0
 
 
@@ -180,7 +182,7 @@ def angular_acceleration_kernel(alpha, omega, a1, a2, tau_load, pc, contacts):
 _TORQUE, _STIFFNESS, _VISCOSITY, _FORCE_1, _FORCE_2, _GRAVITY, _LIMIT, _ACCELERATION, _POTENTIAL = range(9)
 
 
-@kernel
+@loop_kernel
 def _evaluate(quantity, alpha, omega, a1, a2, extra, pc, out):
     r = pc.r
     for i in range(out.size):
@@ -258,10 +260,7 @@ def net_torque(plant, alpha, omega, a1, a2):
 
 def muscle_forces(plant, alpha, omega, a1, a2):
     """Forces (F_1, F_2) [N] of the extensor and the flexor, eq. (2), same arguments as :func:`net_torque`."""
-    return (
-        _vectorized(_FORCE_1, plant, alpha, omega, a1, a2),
-        _vectorized(_FORCE_2, plant, alpha, omega, a1, a2),
-    )
+    return (_vectorized(_FORCE_1, plant, alpha, omega, a1, a2), _vectorized(_FORCE_2, plant, alpha, omega, a1, a2))
 
 
 def joint_stiffness(plant, alpha, omega, a1, a2):

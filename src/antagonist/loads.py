@@ -31,7 +31,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from ._jit import kernel
+from ._jit import array_kernel
 from .errors import ValidationError
 from .validation import Bounds, Validated, param
 
@@ -224,43 +224,52 @@ def total_load_mass(loads) -> float:
     return float(sum(load.mass for load in loads if isinstance(load, LoadMass)))
 
 
-@kernel
-def obstacle_contact_kernel(row, t_window, alpha, omega):
-    """Whether an obstacle row pushes at (α, ω): active, lever past it, force K p + c dp/dt > 0."""
-    if row[0] != OBSTACLE or not (row[1] <= t_window < row[2]):
+@array_kernel
+def obstacle_contact_kernel(table, k, t_window, alpha, omega):
+    """Whether obstacle row k pushes at (α, ω): active, lever past it, force K p + c dp/dt > 0.
+
+    Rows are addressed by index rather than passed as slices: a slice is an array object
+    whose reference counting would cost more than the physics here.
+    """
+    # Nested ifs, not `and`/`or`: numba compiles short-circuit logic on floats ~10x slower.
+    if table[k, 0] != OBSTACLE:
         return False
-    side = row[6]
-    penetration = side * (alpha - row[3])
-    return penetration > 0.0 and row[4] * penetration + row[5] * side * omega > 0.0
+    if not (table[k, 1] <= t_window < table[k, 2]):
+        return False
+    side = table[k, 6]
+    penetration = side * (alpha - table[k, 3])
+    if penetration <= 0.0:
+        return False
+    return table[k, 4] * penetration + table[k, 5] * side * omega > 0.0
 
 
-@kernel
-def load_torque_in_contact_kernel(row, t, t_window, alpha, omega, contact):
-    """τ_L [Nm] of one table row at time ``t`` and state (α, ω), an obstacle's contact given.
+@array_kernel
+def load_torque_in_contact_kernel(table, k, t, t_window, alpha, omega, contact):
+    """τ_L [Nm] of row k of the load table at time ``t`` and state (α, ω), an obstacle's contact given.
 
     ``t_window`` decides whether the row is active (``start <= t_window < stop``). The
     integrators pass a time strictly inside the current segment between switch times,
     so a load that switches at a segment's end is seen consistently over the segment.
     In contact an obstacle's spring-damper law is continued smoothly (no clamp).
     """
-    if not (row[1] <= t_window < row[2]):
+    if not (table[k, 1] <= t_window < table[k, 2]):
         return 0.0
-    kind = row[0]
+    kind = table[k, 0]
     if kind == CONSTANT:
-        return row[3]
+        return table[k, 3]
     if kind == SINE:
-        return row[3] * math.sin(row[4] * (t - row[1]) + row[5])
+        return table[k, 3] * math.sin(table[k, 4] * (t - table[k, 1]) + table[k, 5])
     if not contact:
         return 0.0
-    side = row[6]
-    return side * (row[4] * side * (alpha - row[3]) + row[5] * side * omega)
+    side = table[k, 6]
+    return side * (table[k, 4] * side * (alpha - table[k, 3]) + table[k, 5] * side * omega)
 
 
-@kernel
-def load_torque_kernel(row, t, t_window, alpha, omega):
-    """τ_L [Nm] of one table row at time ``t`` and state (α, ω) (see the in-contact form)."""
-    contact = obstacle_contact_kernel(row, t_window, alpha, omega)
-    return load_torque_in_contact_kernel(row, t, t_window, alpha, omega, contact)
+@array_kernel
+def load_torque_kernel(table, k, t, t_window, alpha, omega):
+    """τ_L [Nm] of row k of the load table at time ``t`` and state (α, ω) (see the in-contact form)."""
+    contact = obstacle_contact_kernel(table, k, t_window, alpha, omega)
+    return load_torque_in_contact_kernel(table, k, t, t_window, alpha, omega, contact)
 
 
 #: Bit of the contact word used by row k of the load table (bits 0-1 are the joint stops).
@@ -268,7 +277,7 @@ CONTACT_BIT_OFFSET = 2
 MAX_CONTACT_ROWS = 60
 
 
-@kernel
+@array_kernel
 def external_torque_kernel(t, t_window, alpha, omega, table, contacts):
     """Total external load torque τ_L [Nm]: the sum of the rows' torques.
 
@@ -278,9 +287,9 @@ def external_torque_kernel(t, t_window, alpha, omega, table, contacts):
     """
     total = 0.0
     for k in range(table.shape[0]):
-        if contacts < 0 or k >= MAX_CONTACT_ROWS:
-            total += load_torque_kernel(table[k], t, t_window, alpha, omega)
+        if (contacts < 0) | (k >= MAX_CONTACT_ROWS):
+            total += load_torque_kernel(table, k, t, t_window, alpha, omega)
         else:
             contact = (contacts >> (k + CONTACT_BIT_OFFSET)) & 1 == 1
-            total += load_torque_in_contact_kernel(table[k], t, t_window, alpha, omega, contact)
+            total += load_torque_in_contact_kernel(table, k, t, t_window, alpha, omega, contact)
     return total

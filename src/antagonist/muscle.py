@@ -143,7 +143,7 @@ def force_velocity_slope_kernel(v, v_max, n_n, k_v, side):
     limit from the shortening side (V -> 0+), ``side <= 0`` from the lengthening side
     (V -> 0-). Away from 0, ``side`` is ignored. Zero beyond V_max (the clamp).
     """
-    if v > 0.0 or (v == 0.0 and side > 0.0):
+    if (v > 0.0) | ((v == 0.0) & (side > 0.0)):
         if v >= v_max:
             return 0.0
         d = v_max + k_v * v

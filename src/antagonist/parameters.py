@@ -26,15 +26,7 @@ from .constants import MuscleConstants, PlantConstants
 from .errors import ValidationError
 from .validation import Bounds, Validated, check_number, param
 
-__all__ = [
-    "JointParams",
-    "LimitParams",
-    "MuscleParams",
-    "PlantParams",
-    "describe_fields",
-    "get_path",
-    "replace_path",
-]
+__all__ = ["JointParams", "LimitParams", "MuscleParams", "PlantParams", "describe_fields", "get_path", "replace_path"]
 
 _POSITIVE = Bounds(gt=0.0)
 _NON_NEGATIVE = Bounds(ge=0.0)
@@ -111,8 +103,7 @@ class JointParams(Validated):
     def _check(self):
         if not self.alpha_min < self.alpha_max:
             raise ValidationError(
-                "JointParams.alpha_max",
-                f"must be > alpha_min = {self.alpha_min:g} [rad], got {self.alpha_max:g}",
+                "JointParams.alpha_max", f"must be > alpha_min = {self.alpha_min:g} [rad], got {self.alpha_max:g}"
             )
 
 

@@ -25,10 +25,7 @@ from .parameters import JointParams, MuscleParams, PlantParams
 __all__ = ["PRESETS", "calibrated_plant", "paper_plant", "preset"]
 
 #: Targets and free parameters of the ``calibrated`` preset.
-CALIBRATION = {
-    "targets": {"max_viscosity": TABLE_1["B_max"]},
-    "free": [("extensor.v_max", "flexor.v_max")],
-}
+CALIBRATION = {"targets": {"max_viscosity": TABLE_1["B_max"]}, "free": [("extensor.v_max", "flexor.v_max")]}
 
 
 def paper_plant() -> PlantParams:

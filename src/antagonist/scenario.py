@@ -10,6 +10,7 @@ validation applies, and errors from a file name the key path that is wrong::
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import tomllib
 from dataclasses import dataclass
@@ -31,7 +32,9 @@ __all__ = [
     "Scenario",
     "SolverOptions",
     "load_scenario",
+    "read_scenario_file",
     "scenario_from_dict",
+    "with_changes",
 ]
 
 _ANY = Bounds()
@@ -56,14 +59,15 @@ class OutputOptions(Validated):
 class SolverOptions(Validated):
     """How the plant is integrated.
 
+    ``engine = "fixed"`` (the default) is the compiled RK4 engine (:mod:`antagonist.fixed_step`)
+    with steps of at most ``dt``, aligned to every switch time and sample, contacts located;
     ``engine = "reference"`` uses scipy's ``solve_ivp`` (``method``, tight ``rtol`` and
-    ``atol``), restarted at every switch time (and at every controller sample);
-    ``engine = "fixed"`` the compiled RK4 engine (:mod:`antagonist.fixed_step`) with steps of
-    at most ``dt``, aligned to every switch time and sample.
+    ``atol``), restarted at every switch time (and at every controller sample). The two
+    agree to better than 1e-5 rad on the shipped scenarios (tests/test_fixed_step.py).
     """
 
     engine: str = param(
-        "reference", doc="'reference' (solve_ivp) or 'fixed' (compiled RK4)", choices=("reference", "fixed")
+        "fixed", doc="'fixed' (compiled RK4, the default) or 'reference' (solve_ivp)", choices=("fixed", "reference")
     )
     method: str = param(
         "DOP853", doc="solve_ivp method of the reference engine", choices=("DOP853", "RK45", "Radau", "LSODA", "BDF")
@@ -123,6 +127,29 @@ class Scenario(Validated):
 # ------------------------------------------------------------------------- TOML files
 
 
+def read_scenario_file(path: str | Path) -> dict[str, Any]:
+    """The parsed TOML of a scenario file (``name`` defaulting to the file's stem), not yet validated.
+
+    Raises
+    ------
+    ValidationError
+        If the file is missing, unreadable or not valid TOML.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ValidationError(str(path), "scenario file not found") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise ValidationError(str(path), f"cannot read the scenario file ({err})") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ValidationError(str(path), f"invalid TOML: {err}") from None
+    data.setdefault("name", path.stem)
+    return data
+
+
 def load_scenario(path: str | Path, *, params: str | None = None, gains: str | None = None) -> Scenario:
     """Read and validate a scenario TOML file.
 
@@ -141,27 +168,90 @@ def load_scenario(path: str | Path, *, params: str | None = None, gains: str | N
         If the file is missing, is not valid TOML, or any value is wrong; the message
         names the file and the key path.
     """
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ValidationError(str(path), "scenario file not found") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise ValidationError(str(path), f"cannot read the scenario file ({err})") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise ValidationError(str(path), f"invalid TOML: {err}") from None
+    data = read_scenario_file(path)
+    changes = {}
     if params is not None:
-        data.setdefault("params", {})
-        if isinstance(data["params"], dict):
-            data["params"]["preset"] = params
+        changes["params.preset"] = params
     if gains is not None:
         if not isinstance(data.get("controller"), dict):
             raise ValidationError("--gains", f"{path} has no [controller] section: gains apply to closed-loop runs")
         data["controller"]["gains"] = gains
-    data.setdefault("name", path.stem)
-    return scenario_from_dict(data)
+    return scenario_from_dict(with_changes(data, changes))
+
+
+def _parse_path(path: str) -> list[str | int]:
+    """``"loads[1].amplitude"`` -> ``["loads", 1, "amplitude"]``."""
+    parts: list[str | int] = []
+    for segment in path.split("."):
+        name, _, rest = segment.partition("[")
+        if not name and not parts:
+            raise ValidationError(path, "is not a key path like 'loads[1].amplitude'")
+        if name:
+            parts.append(name)
+        while rest:
+            index, _, rest = rest.partition("]")
+            if not index.isdigit() or (rest and not rest.startswith("[")):
+                raise ValidationError(path, "is not a key path like 'loads[1].amplitude'")
+            parts.append(int(index))
+            rest = rest[1:]
+    if not parts or any(p == "" for p in parts):
+        raise ValidationError(path, "is not a key path like 'loads[1].amplitude'")
+    return parts
+
+
+# A scalar that a key path descends into is promoted to the table form it abbreviates:
+# `gains = "paper"` is `{ preset = "paper" }`, `position = -0.3` is `{ value = -0.3 }`.
+_PROMOTE = {"gains": "preset", "position": "value", "stiffness": "value"}
+
+
+def with_changes(data: dict[str, Any], changes: dict[str, Any]) -> dict[str, Any]:
+    """A deep copy of a scenario's TOML structure with the values at the given key paths set.
+
+    Key paths name TOML keys: ``"duration"``, ``"initial.alpha"``,
+    ``"params.overrides.extensor.v_max"``, ``"controller.gains.c_s"``, ``"loads[1].amplitude"``,
+    ``"controller.stiffness.values[1]"``. Missing tables along the way are created; list
+    indices must exist. The result is validated only when built (:func:`scenario_from_dict`).
+    """
+    out = copy.deepcopy(data)
+    for path, value in changes.items():
+        parts = _parse_path(path)
+        node = out
+        for i, part in enumerate(parts[:-1]):
+            where = _format_path(parts[: i + 1])
+            nxt = parts[i + 1]
+            if isinstance(part, int):
+                if not isinstance(node, list) or part >= len(node):
+                    size = len(node) if isinstance(node, list) else 0
+                    raise ValidationError(where, f"no such entry (the list has {size})")
+                child = node[part]
+            else:
+                if not isinstance(node, dict):
+                    raise ValidationError(where, "cannot be set: its parent is not a table")
+                child = node.get(part)
+                if child is None:
+                    child = [] if isinstance(nxt, int) else {}
+                    node[part] = child
+                elif not isinstance(child, dict | list) and part in _PROMOTE and isinstance(nxt, str):
+                    child = {_PROMOTE[part]: child}
+                    node[part] = child
+            node = child
+        last = parts[-1]
+        if isinstance(last, int):
+            if not isinstance(node, list) or last >= len(node):
+                raise ValidationError(
+                    path, f"no such entry (the list has {len(node) if isinstance(node, list) else 0})"
+                )
+        elif not isinstance(node, dict):
+            raise ValidationError(path, "cannot be set: its parent is not a table")
+        node[last] = value
+    return out
+
+
+def _format_path(parts) -> str:
+    text = ""
+    for p in parts:
+        text += f"[{p}]" if isinstance(p, int) else (f".{p}" if text else p)
+    return text
 
 
 _TOP_KEYS = {

@@ -15,16 +15,20 @@ tolerances, restarted at each switch time.
 
 from __future__ import annotations
 
+import functools
 import time as _time
+from typing import NamedTuple
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ._jit import kernel
+from ._jit import loop_kernel
 from .activation import ActivationSchedule, activation_kernel
+from .constants import PlantConstants
 from .controller import (
     CONTROLLER_SIGNALS,
     STATE_SIZE,
+    ControllerConstants,
     ControllerGains,
     ControllerOptions,
     ControllerSpec,
@@ -33,7 +37,7 @@ from .controller import (
     divergence_kernel,
     divergence_message,
 )
-from .dynamics import open_loop_rhs_kernel, plant_rhs_kernel
+from .dynamics import rhs_kernel
 from .errors import SimulationError
 from .fixed_step import run_fixed_step_kernel, step_grid
 from .joint import (
@@ -50,8 +54,10 @@ from .scenario import Scenario
 
 __all__ = ["simulate", "switch_times"]
 
+_NO_SCHEDULE = np.zeros((1, 3))
+
 # Placeholders of the right types for the controller arguments of an open-loop fixed-step run.
-_OPEN_LOOP_DUMMIES = (
+_OPEN_LOOP_CONTROLLER = (
     ControllerSpec(
         position=Reference.constant(0.0),
         stiffness=Reference.constant(0.0),
@@ -60,9 +66,7 @@ _OPEN_LOOP_DUMMIES = (
     ).constants(),
     np.zeros((1, 6)),
     np.zeros((1, 6)),
-    np.zeros(STATE_SIZE),
-    np.zeros(1),
-    np.zeros((1, len(CONTROLLER_SIGNALS))),
+    1,
     1e3,
 )
 
@@ -118,7 +122,7 @@ def simulate(scenario: Scenario) -> SimulationResult:
     rate = scenario.activation.options.sample_rate if closed else scenario.output.sample_rate
     samples = _sample_times(rate, scenario.duration)
     if scenario.solver.engine == "fixed":
-        states, acts, control, info = _fixed(scenario, pc, loads, samples, switches)
+        states, acts, control, info = _fixed(scenario, prepare_fixed_run(scenario))
     elif closed:
         states, acts, control, info = _reference_closed_loop(scenario, pc, loads, samples, switches)
     else:
@@ -164,7 +168,7 @@ def _reference(scenario, pc, loads, samples, boundaries):
         t_window = 0.5 * (a + b)
 
         def rhs(t, x, t_window=t_window):
-            return open_loop_rhs_kernel(t, t_window, x[0], x[1], pc, loads, schedule, linear, -1)
+            return rhs_kernel(t, t_window, x[0], x[1], 0.0, 0.0, pc, loads, schedule, linear, True, -1)
 
         # Samples in [a, b), plus b itself to carry the state on; the last segment ends
         # with the final sample.
@@ -220,7 +224,7 @@ def _reference_closed_loop(scenario, pc, loads, samples, switches):
             t_window = 0.5 * (a + b)
 
             def rhs(tt, x, t_window=t_window, a1=a1, a2=a2):
-                return plant_rhs_kernel(tt, t_window, x[0], x[1], a1, a2, pc, loads, -1)
+                return rhs_kernel(tt, t_window, x[0], x[1], a1, a2, pc, loads, _NO_SCHEDULE, False, False, -1)
 
             sol = solve_ivp(rhs, (a, b), y, t_eval=[b], **kwargs)
             nfev += sol.nfev
@@ -237,38 +241,47 @@ def _reference_closed_loop(scenario, pc, loads, samples, switches):
     return states, acts, control, info
 
 
-def _closed_loop_arrays(scenario, n):
-    """Controller constants, references and fresh state for a run with n samples."""
-    spec = scenario.activation
-    return (
-        spec.constants(),
-        spec.position.table(),
-        spec.stiffness.table(),
-        np.zeros(STATE_SIZE),
-        np.zeros(spec.window_samples),
-        np.empty((n, len(CONTROLLER_SIGNALS))),
-        spec.options.activation_limit,
-    )
+class FixedRun(NamedTuple):
+    """Everything :func:`~antagonist.fixed_step.run_fixed_step_kernel` needs for one scenario."""
+
+    samples: np.ndarray
+    grid: np.ndarray
+    substeps: np.ndarray
+    record: np.ndarray
+    alpha0: float
+    omega0: float
+    pc: PlantConstants
+    loads: np.ndarray
+    schedule: np.ndarray
+    linear: bool
+    closed: bool
+    cc: ControllerConstants
+    position: np.ndarray
+    stiffness: np.ndarray
+    window: int
+    limit: float
 
 
-def _fixed(scenario, pc, loads, samples, switches):
-    """The compiled fixed-step engine (:mod:`antagonist.fixed_step`)."""
-    dt = scenario.solver.dt
-    grid, substeps, record = step_grid(samples, switches, dt)
+def prepare_fixed_run(scenario: Scenario) -> FixedRun:
+    """The fixed-step engine's inputs for ``scenario`` (used by :func:`simulate` and the batch runner)."""
+    pc = scenario.plant.constants(scenario.load_mass)
+    loads = load_table(scenario.loads, scenario.plant.joint.length)
     closed = isinstance(scenario.activation, ControllerSpec)
-    n = samples.size
+    rate = scenario.activation.options.sample_rate if closed else scenario.output.sample_rate
+    samples, grid, substeps, record = _grid(rate, scenario.duration, tuple(switch_times(scenario)), scenario.solver.dt)
     if closed:
-        cc, position, stiffness, state, ring, control, limit = _closed_loop_arrays(scenario, n)
-        schedule, linear = np.zeros((1, 3)), False
+        spec = scenario.activation
+        cc, position, stiffness = spec.constants(), spec.position.table(), spec.stiffness.table()
+        window, limit, schedule, linear = spec.window_samples, spec.options.activation_limit, np.zeros((1, 3)), False
     else:
-        cc, position, stiffness, state, ring, control, limit = _OPEN_LOOP_DUMMIES
+        cc, position, stiffness, window, limit = _OPEN_LOOP_CONTROLLER
+        position, stiffness = position.copy(), stiffness.copy()
         schedule, linear = scenario.activation.table(), scenario.activation.linear
-    out = np.empty((n, 4))
-    fail = np.zeros(3)
-    code = run_fixed_step_kernel(
-        grid,
-        substeps,
-        record,
+    # Every array is the run's own: arrays shared by the threads of a batch would have their
+    # reference counts updated by all of them at once, which serialises the threads.
+    arrays = (samples.copy(), grid.copy(), substeps.copy(), record.copy())
+    return FixedRun(
+        *arrays,
         scenario.initial.alpha,
         scenario.initial.omega,
         pc,
@@ -279,30 +292,67 @@ def _fixed(scenario, pc, loads, samples, switches):
         cc,
         position,
         stiffness,
-        state,
-        ring,
+        window,
         limit,
+    )
+
+
+@functools.lru_cache(maxsize=64)
+def _grid(rate: float, duration: float, switches: tuple, dt: float):
+    """Sample times and the aligned step grid; cached, since batch variants usually share them."""
+    samples = _sample_times(rate, duration)
+    return (samples, *step_grid(samples, np.array(switches, dtype=float), dt))
+
+
+def fixed_failure(run: FixedRun, code: int, fail: np.ndarray, control: np.ndarray) -> str:
+    """The message for a nonzero code of the fixed-step kernel."""
+    t, x, w = fail
+    if not run.closed or (code == 1 and not np.all(np.isfinite([x, w]))):
+        return (
+            f"the run diverged at t = {t:.4f} s: the state is not finite; state alpha = {x:.6g} rad, "
+            f"omega = {w:.6g} rad/s"
+        )
+    row = control[int(np.searchsorted(run.samples, t - 1e-12))]
+    return divergence_message(code, t, x, w, row, run.limit)
+
+
+def _fixed(scenario, run: FixedRun):
+    """The compiled fixed-step engine (:mod:`antagonist.fixed_step`)."""
+    n = run.samples.size
+    out = np.empty((n, 4))
+    control = np.empty((n if run.closed else 1, len(CONTROLLER_SIGNALS)))
+    fail = np.zeros(3)
+    code = run_fixed_step_kernel(
+        run.grid,
+        run.substeps,
+        run.record,
+        run.alpha0,
+        run.omega0,
+        run.pc,
+        run.loads,
+        run.schedule,
+        run.linear,
+        run.closed,
+        run.cc,
+        run.position,
+        run.stiffness,
+        np.zeros(STATE_SIZE),
+        np.zeros(run.window),
+        run.limit,
         out,
         control,
         fail,
     )
     if code:
-        t, x, w = fail
-        if not closed or (code == 1 and not np.all(np.isfinite([x, w]))):
-            raise SimulationError(
-                f"the run diverged at t = {t:.4f} s: the state is not finite; state alpha = "
-                f"{x:.6g} rad, omega = {w:.6g} rad/s"
-            )
-        row = control[int(np.searchsorted(samples, t - 1e-12))]
-        raise SimulationError(divergence_message(code, t, x, w, row, limit))
-    info = {"dt": dt, "steps": int(substeps.sum()), "grid_points": int(grid.size)}
-    if closed:
+        raise SimulationError(fixed_failure(run, code, fail, control))
+    info = {"dt": scenario.solver.dt, "steps": int(run.substeps.sum()), "grid_points": int(run.grid.size)}
+    if run.closed:
         info["controller_rate"] = scenario.activation.options.sample_rate
         return out[:, :2], out[:, 2:4], control, info
     return out[:, :2], None, None, info
 
 
-@kernel
+@loop_kernel
 def _schedule_kernel(t, schedule, linear, out):
     for i in range(t.size):
         out[i, 0], out[i, 1] = activation_kernel(t[i], t[i], schedule, linear)
@@ -314,7 +364,7 @@ def _schedule_activations(samples, schedule: ActivationSchedule) -> np.ndarray:
     return out
 
 
-@kernel
+@loop_kernel
 def _signals_kernel(t, alpha, omega, acts, pc, loads, row_owner, n_loads, out, per_load):
     r = pc.r
     for i in range(t.size):
@@ -333,7 +383,7 @@ def _signals_kernel(t, alpha, omega, acts, pc, loads, row_owner, n_loads, out, p
         for j in range(n_loads):
             per_load[i, j] = 0.0
         for k in range(loads.shape[0]):
-            tau = load_torque_kernel(loads[k], ti, ti, x, w)
+            tau = load_torque_kernel(loads, k, ti, ti, x, w)
             per_load[i, row_owner[k]] += tau
             total += tau
         out[i, 9] = total
