@@ -647,7 +647,8 @@ def _main():
     import antagonist as ag
 
     t0 = _time.perf_counter()
-    ref = ag.simulate(ag.load_scenario(ag.bundled_scenario("fig3-high")))
+    scenario = ag.load_scenario(ag.bundled_scenario("fig3-high"))
+    ref = ag.simulate(scenario.replace(solver=ag.SolverOptions(engine="reference")))
     t_ref = _time.perf_counter() - t0
     ref_t, ref_alpha = np.asarray(ref.time, dtype=float), np.asarray(ref.alpha, dtype=float)
     if ref_t.shape != TIME.shape or np.max(np.abs(ref_t - TIME)) > 1e-12:

@@ -118,7 +118,9 @@ def fig7():
 
 @pytest.fixture(scope="module")
 def fig8():
-    return {g: ag.simulate(closed_loop_scenario("fig8", gains=g).replace(solver=FIXED)) for g in GAINS}
+    # Record every controller sample (2 kHz) rather than the default 1 kHz output.
+    out = ag.OutputOptions(sample_rate=2000.0)
+    return {g: ag.simulate(closed_loop_scenario("fig8", gains=g).replace(solver=FIXED, output=out)) for g in GAINS}
 
 
 def _check_reciprocal_and_renshaw(res):

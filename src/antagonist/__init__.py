@@ -13,6 +13,7 @@ Quick start::
     16.21
 """
 
+from ._version import __version__
 from .activation import ActivationSchedule
 from .bundled import bundled_scenario, bundled_scenarios
 from .calibration import METRICS, CalibrationResult, calibrate, max_stiffness, max_viscosity
@@ -45,8 +46,6 @@ from .scenario import InitialState, OutputOptions, Scenario, SolverOptions, load
 from .simulation import simulate
 from .stability import Linearization, linearize
 
-__version__ = "0.1.0"
-
 __all__ = [
     "METRICS",
     "PRESETS",
@@ -76,6 +75,7 @@ __all__ = [
     "TorquePulses",
     "TorqueStep",
     "ValidationError",
+    "__version__",
     "angular_acceleration",
     "bundled_scenario",
     "bundled_scenarios",

@@ -26,20 +26,20 @@ _GRID = 2001
 
 
 def _maximise_over_range(fn: Callable[[np.ndarray], np.ndarray], plant: PlantParams):
-    """Max of ``fn(alpha)`` over the working range: a dense grid, then a bounded refinement."""
-    from scipy import optimize  # imported here: scipy.optimize takes 0.7 s to import
+    """Max of ``fn(alpha)`` over the working range: a dense grid, then two zooms around its best point.
 
+    Each zoom evaluates 201 points over the two grid cells around the best one, so the
+    maximiser is located to (range / 2000) / 100² ≈ 5e-8 rad with three vectorised calls;
+    the range's ends are grid points (the maxima of Table 1's quantities sit there).
+    """
     lo, hi = plant.joint.alpha_min, plant.joint.alpha_max
     grid = np.linspace(lo, hi, _GRID)
-    values = fn(grid)
-    i = int(np.argmax(values))
-    a, b = grid[max(i - 1, 0)], grid[min(i + 1, _GRID - 1)]
-    res = optimize.minimize_scalar(
-        lambda x: -float(fn(np.array([x]))[0]), bounds=(a, b), method="bounded", options={"xatol": 1e-10}
-    )
-    if res.success and -res.fun > values[i]:
-        return float(-res.fun), float(res.x)
-    return float(values[i]), float(grid[i])
+    for _ in range(3):
+        values = fn(grid)
+        i = int(np.argmax(values))
+        best = (float(values[i]), float(grid[i]))
+        grid = np.linspace(grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)], 201)
+    return best
 
 
 def max_stiffness(plant: PlantParams, activation: float = 1.0) -> tuple[float, float]:

@@ -20,7 +20,6 @@ import time as _time
 from typing import NamedTuple
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from ._jit import loop_kernel
 from .activation import ActivationSchedule, activation_kernel
@@ -129,6 +128,10 @@ def simulate(scenario: Scenario) -> SimulationResult:
         boundaries = np.concatenate([[0.0], switches, [scenario.duration]])
         states, info = _reference(scenario, pc, loads, samples, boundaries)
         acts, control = None, None
+    if closed:
+        # One row per controller sample, thinned to the output rate if that is lower.
+        keep = slice(None, None, max(1, round(rate / scenario.output.sample_rate)))
+        samples, states, acts, control = samples[keep], states[keep], acts[keep], control[keep]
     if acts is None:
         acts = _schedule_activations(samples, scenario.activation)
     signals = _signals(samples, states, acts, pc, loads, scenario)
@@ -156,6 +159,8 @@ def _failure(sol, a, y) -> SimulationError:
 
 def _reference(scenario, pc, loads, samples, boundaries):
     """Open loop: solve_ivp on each segment between switch times; states at ``samples``."""
+    from scipy.integrate import solve_ivp  # imported here: it takes 0.3 s, and only this engine needs it
+
     act = scenario.activation
     schedule, linear = act.table(), act.linear
     y = np.array([scenario.initial.alpha, scenario.initial.omega], dtype=float)
@@ -194,6 +199,8 @@ def _reference_closed_loop(scenario, pc, loads, samples, switches):
     The activations are held between samples; each interval is split further at the
     loads' switch times. Returns states, activations and controller signals per sample.
     """
+    from scipy.integrate import solve_ivp
+
     spec = scenario.activation
     cc = spec.constants()
     position, stiffness = spec.position.table(), spec.stiffness.table()
