@@ -117,10 +117,10 @@ def kernel_runner(scenario):
 
 
 def with_rate(scenario, rate):
+    """The scenario with its controller (and its recording) at ``rate`` [Hz]."""
     spec = scenario.activation
-    return scenario.replace(
-        activation=dataclasses.replace(spec, options=dataclasses.replace(spec.options, sample_rate=rate))
-    )
+    spec = dataclasses.replace(spec, options=dataclasses.replace(spec.options, sample_rate=rate))
+    return scenario.replace(activation=spec, output=dataclasses.replace(scenario.output, sample_rate=rate))
 
 
 def bench_fig3(repeats):
@@ -251,10 +251,7 @@ def bench_batch(n, repeats):
     checks = [0, n // 2, n - 1]
     refs = {i: ag.simulate(scenarios[i].replace(solver=TIGHT)).alpha for i in checks}
     for threads in (1, None):
-        if threads == 1 and n > 2000:
-            subset = scenarios[:2000]
-        else:
-            subset = scenarios
+        subset = scenarios[:2000] if threads == 1 and n > 2000 else scenarios
         wall, res = median_time(lambda s=subset, th=threads: simulate_batch(s, threads=th), repeats, warmup=0)
         err = max(np.abs(res.signals["alpha"][i] - refs[i]).max() for i in checks if i < len(subset))
         label = f"antagonist simulate_batch, {res.info['threads']} thread(s), {len(subset)} variants"

@@ -149,6 +149,27 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-figure", action="store_true", help="do not draw the PNG")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(run=_cmd_run)
+
+    p = sub.add_parser(
+        "reproduce",
+        help="regenerate every figure and table of the paper, with a report",
+        description="Regenerate Figs. 2a, 2b, 3a-c, 7a, 7b and 8 (PNG, SVG and the numbers as CSV) and Tables 1 "
+        "and 3, set every number and claim of the paper beside ours in REPORT.md and a self-contained "
+        "report.html, and show the effect of each of the paper's ambiguities in a figure.",
+    )
+    p.add_argument("--out", default="results", metavar="DIR", help="output directory (default: %(default)s)")
+    p.add_argument(
+        "--params",
+        default="both",
+        choices=["both", "paper", "calibrated"],
+        help="parameter sets (default: %(default)s)",
+    )
+    p.add_argument(
+        "--no-reference-check", action="store_true", help="skip running the reference engine beside the fixed-step one"
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("--json", action="store_true", help="print the files and verdicts as JSON")
+    p.set_defaults(run=_cmd_reproduce)
     return parser
 
 
@@ -300,6 +321,34 @@ def _cmd_equilibrium(args) -> int:
         "damping_ratio": "",
     }
     _emit(args, record, units, f"Equilibrium ({args.params} parameters)")
+    return 0
+
+
+def _cmd_reproduce(args) -> int:
+    from .reproduction import reproduce
+
+    result = reproduce(
+        args.out, args.params, progress=None if args.quiet else print, check_reference=not args.no_reference_check
+    )
+    if args.json:
+        print(
+            json.dumps(
+                _clean(
+                    {
+                        "out": str(result.out),
+                        "files": [str(p) for p in result.files],
+                        "wall_time": result.wall_time,
+                        "claims": result.claims,
+                    }
+                ),
+                indent=2,
+            )
+        )
+    else:
+        agree = sum(v == "agrees" for c in result.claims for v in c["verdict"].values())
+        total = sum(len(c["verdict"]) for c in result.claims)
+        print(f"{agree} of {total} verdicts agree with the paper; report: {result.out / 'REPORT.md'}")
+        print(f"total time {result.wall_time:.1f} s")
     return 0
 
 

@@ -23,8 +23,8 @@ Each block is a compiled kernel of its own, testable alone, and
    algebraic loop); by default it is solved exactly at each sample (K is affine in each
    activation, so the loop equation is piecewise linear in a_K). Option
    ``algebraic_loop = "delay"`` uses the previous sample's activations instead; with
-   Table 4's c_pK the one-sample loop gain c_pK dK/da is about 1.75 > 1 and a_K chatters
-   at half the sampling rate. The integral is frozen while both muscles are saturated in
+   Table 4's c_pK the one-sample loop gain c_pK dK/da exceeds 1 above α ≈ 0 rad and a_K
+   chatters at half the sampling rate. The integral is frozen while both muscles are saturated in
    the direction it would push (conditional-integration anti-windup, ``anti_windup``);
 8. Renshaw cell: a_i = sat(a_αi + a_K) into [0, 1].
 

@@ -77,7 +77,8 @@ def calibrated_plant() -> PlantParams:
 def _cache_file() -> Path:
     """``$ANTAGONIST_CACHE_DIR`` or ``$XDG_CACHE_HOME/antagonist`` (default ``~/.cache/antagonist``)."""
     root = os.environ.get("ANTAGONIST_CACHE_DIR") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "antagonist")
+        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "antagonist"
+    )
     return Path(root) / "presets.json"
 
 
