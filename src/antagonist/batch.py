@@ -26,7 +26,7 @@ from .results import SIGNAL_UNITS
 from .scenario import Scenario, SolverOptions
 from .simulation import FixedRun, _signals, fixed_failure, prepare_fixed_run
 
-__all__ = ["BATCH_SIGNALS", "BatchResult", "simulate_batch"]
+__all__ = ["BATCH_SIGNALS", "BatchResult", "run_variants", "simulate_batch", "variant_signals"]
 
 _STATE_SIGNALS = ("alpha", "omega", "a1", "a2")
 #: Signals a batch can record without a second pass: the states, the activations and (for
@@ -58,7 +58,8 @@ def _run_many(
     fails,
     codes,
 ):
-    for v in prange(n):
+    for i in prange(n):
+        v = np.int64(i)  # prange's index is unsigned; typed lists are indexed by int64
         state = np.zeros(STATE_SIZE)
         ring = np.zeros(windows[v])
         codes[v] = run_fixed_step_kernel(
@@ -241,23 +242,53 @@ def _run_chunk(chunk: list[FixedRun]):
     return outs, controls, codes, fails
 
 
-def _store(out, v, scenario, run: FixedRun, states, control, keep):
-    """Copy variant v's requested signals into the batch arrays."""
-    acts = states[:, 2:4] if run.closed else None
+def variant_signals(scenario, run: FixedRun, states, control, names) -> dict[str, np.ndarray]:
+    """The named signals of one finished variant, at its full recording rate."""
+    out = {}
     derived = None
-    for name, dest in out.items():
-        if name in _STATE_SIGNALS[:2]:
-            dest[v] = states[keep, _STATE_SIGNALS.index(name)]
+    for name in names:
+        if name in ("alpha", "omega"):
+            out[name] = states[:, _STATE_SIGNALS.index(name)]
         elif name in CONTROLLER_SIGNALS:
             if run.closed:
-                dest[v] = control[keep, CONTROLLER_SIGNALS.index(name)]
+                out[name] = control[:, CONTROLLER_SIGNALS.index(name)]
         else:
             if derived is None:
                 from .simulation import _schedule_activations
 
-                if acts is None:
-                    acts = _schedule_activations(run.samples, scenario.activation)
+                acts = states[:, 2:4] if run.closed else _schedule_activations(run.samples, scenario.activation)
                 derived = _signals(run.samples, states[:, :2], acts, run.pc, run.loads, scenario)
             if name not in derived:
                 raise ValidationError("signals", f"unknown signal {name!r}; known: {', '.join(derived)}")
-            dest[v] = derived[name][keep]
+            out[name] = derived[name]
+    return out
+
+
+def run_variants(scenarios: Sequence[Scenario], names: Sequence[str], threads: int | None = None):
+    """Run scenarios (any time axes) and return, per scenario, ``(time, signals, error)``.
+
+    ``signals`` holds the named full-rate signals (None if the variant failed, ``error``
+    then says why). Used by sweeps, which reduce each run to metrics at once.
+    """
+    scenarios = [sc if sc.solver.engine == "fixed" else sc.replace(solver=_as_fixed(sc.solver)) for sc in scenarios]
+    previous = numba.get_num_threads()
+    if threads is not None:
+        numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
+    try:
+        runs = [prepare_fixed_run(sc) for sc in scenarios]
+        states, controls, codes, fails = _run_chunk(runs)
+    finally:
+        numba.set_num_threads(previous)
+    out = []
+    for j, (sc, run) in enumerate(zip(scenarios, runs, strict=True)):
+        if codes[j]:
+            out.append((run.samples, None, fixed_failure(run, int(codes[j]), fails[j], controls[j])))
+        else:
+            out.append((run.samples, variant_signals(sc, run, states[j], controls[j], names), ""))
+    return out
+
+
+def _store(out, v, scenario, run: FixedRun, states, control, keep):
+    """Copy variant v's requested signals into the batch arrays."""
+    for name, values in variant_signals(scenario, run, states, control, list(out)).items():
+        out[name][v] = values[keep]

@@ -1,4 +1,4 @@
-"""Scenario files shipped with the package (``antagonist/scenarios/*.toml``)."""
+"""Scenario and sweep files shipped with the package (``antagonist/scenarios``, ``antagonist/sweeps``)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from pathlib import Path
 
 from .errors import ValidationError
 
-__all__ = ["bundled_scenario", "bundled_scenarios"]
+__all__ = ["bundled_scenario", "bundled_scenarios", "bundled_sweep", "bundled_sweeps"]
 
 
 def bundled_scenarios() -> list[str]:
@@ -23,4 +23,19 @@ def bundled_scenario(name: str) -> Path:
         raise ValidationError(
             "scenario", f"no shipped scenario named {name!r}; shipped: {', '.join(bundled_scenarios())}"
         )
+    return Path(str(path))
+
+
+def bundled_sweeps() -> list[str]:
+    """Names of the shipped sweep files (the built-in analyses)."""
+    root = resources.files("antagonist") / "sweeps"
+    return sorted(p.name[:-5] for p in root.iterdir() if p.name.endswith(".toml"))
+
+
+def bundled_sweep(name: str) -> Path:
+    """Path of a shipped sweep file by name (without ``.toml``)."""
+    path = resources.files("antagonist") / "sweeps" / f"{name}.toml"
+    if not path.is_file():
+        shipped = ", ".join(bundled_sweeps())
+        raise ValidationError("sweep", f"no shipped sweep named {name!r}; shipped: {shipped}")
     return Path(str(path))

@@ -170,6 +170,31 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.add_argument("--json", action="store_true", help="print the files and verdicts as JSON")
     p.set_defaults(run=_cmd_reproduce)
+
+    p = sub.add_parser(
+        "sweep",
+        help="run a parameter sweep (local processes or a Dask cluster); NetCDF, CSV and a figure",
+        description="Run the sweep in a TOML file (format: docs/sweeps.md) or a shipped one by name "
+        "(adaptive-frequency, damping-coactivation, stiffness-range, fig7-grid-10000). Writes DIR/NAME.nc "
+        "(an xarray Dataset: axes as coordinates, metrics with units), DIR/NAME.csv and DIR/NAME.png, "
+        "checkpointing every finished task in DIR/NAME.checkpoints so that --resume continues an "
+        "interrupted run.",
+    )
+    p.add_argument("sweep", metavar="SWEEP", help="a sweep TOML file, or the name of a shipped one")
+    p.add_argument("--out", default="results", metavar="DIR", help="output directory (default: %(default)s)")
+    p.add_argument(
+        "--workers", type=_integer(1), default=None, metavar="N", help="local worker processes (default: one per core)"
+    )
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="run on the Dask distributed scheduler at ADDRESS (tcp://host:port)",
+    )
+    p.add_argument("--resume", action="store_true", help="continue an interrupted run from its checkpoints")
+    p.add_argument("--no-figure", action="store_true", help="do not draw the PNG")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(run=_cmd_sweep)
     return parser
 
 
@@ -350,6 +375,55 @@ def _cmd_reproduce(args) -> int:
         print(f"{agree} of {total} verdicts agree with the paper; report: {result.out / 'REPORT.md'}")
         print(f"total time {result.wall_time:.1f} s")
     return 0
+
+
+def _cmd_sweep(args) -> int:
+    from pathlib import Path
+
+    from .bundled import bundled_sweep
+    from .sweep import load_sweep, run_sweep
+
+    path = Path(args.sweep)
+    if not (path.suffix == ".toml" or path.exists() or "/" in args.sweep):
+        path = bundled_sweep(args.sweep)
+    spec = load_sweep(path)
+    points = len(spec.points())
+    print(
+        f"sweep '{spec.name}': {points} points in {len(spec.tasks())} tasks"
+        + (f" on {args.scheduler}" if args.scheduler else f", {args.workers or os.cpu_count()} worker process(es)"),
+        flush=True,
+    )
+    try:
+        outcome = run_sweep(
+            spec,
+            args.out,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            resume=args.resume,
+            progress=not args.quiet,
+            figure=not args.no_figure,
+        )
+    except KeyboardInterrupt:
+        print(f"interrupted; finished tasks are kept: continue with --resume (--out {args.out})", file=sys.stderr)
+        return 130
+    if outcome.resumed_tasks:
+        print(f"resumed: {outcome.resumed_tasks} task(s) from checkpoints, {outcome.ran_tasks} run now")
+    print(f"{points} points in {outcome.wall_time:.1f} s; {outcome.failed_points} failed (see the 'error' variable)")
+    print("wrote " + ", ".join(str(p) for p in outcome.files))
+    return 0
+
+
+def _integer(low: int):
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {text!r}") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {value}")
+        return value
+
+    return parse
 
 
 def _resolve_scenario(text: str):

@@ -18,6 +18,7 @@ from .plotting import (
     ALPHA_LABEL,
     K_LABEL,
     TIME_LABEL,
+    add_caption,
     plot_activations,
     plot_load,
     plot_phase_portrait,
@@ -53,17 +54,6 @@ def plant_caption(plant, label: str) -> str:
     stops = "on" if plant.joint.limits.enabled else "off"
     gravity = "on" if plant.joint.gravity else "off"
     return f"Parameters: {label} (V_max = {v:.4g} m/s); gravity {gravity}; joint stops {stops}."
-
-
-def _caption(fig, text: str):
-    """A small caption under the axes; the constrained layout keeps room for it."""
-    import textwrap
-
-    width_in, height_in = fig.get_size_inches()
-    lines = textwrap.wrap(text, width=int(width_in * 19))
-    room = (len(lines) * 7 * 1.35 + 6) / 72 / height_in
-    fig.get_layout_engine().set(rect=(0, room, 1, 1 - room))
-    fig.text(0.01, 0.004, "\n".join(lines), fontsize=7, color="0.3", ha="left", va="bottom")
 
 
 def _break_jumps(x, y, tol):
@@ -102,7 +92,7 @@ def figure_2a(plant, label: str = "paper"):
     ax.legend(fontsize=7, loc="upper left")
     ax.set_title("Fig. 2a: muscle forces at full activation, ω = 0", fontsize=10)
     ax.grid(alpha=0.3)
-    _caption(fig, plant_caption(plant, label) + " " + CONVENTIONS)
+    add_caption(fig, plant_caption(plant, label) + " " + CONVENTIONS)
     data = {"alpha": alpha, "force_extensor_normalised": n1, "force_flexor_normalised": n2}
     return fig, data
 
@@ -134,7 +124,7 @@ def figure_2b(plant, label: str = "paper"):
     ax.legend(fontsize=7, loc="upper left")
     ax.set_title("Fig. 2b: joint stiffness under co-activation, ω = 0", fontsize=10)
     ax.grid(alpha=0.3)
-    _caption(fig, plant_caption(plant, label) + " " + CONVENTIONS)
+    add_caption(fig, plant_caption(plant, label) + " " + CONVENTIONS)
     return fig, data
 
 
@@ -189,7 +179,7 @@ def figure_3(case: str, params: str = "calibrated", result=None):
     )
     ax_p.set_title("vector field (constant loads) and trajectory from (0.5 rad, 5 rad/s)", fontsize=9)
     t3 = TABLE_3
-    _caption(
+    add_caption(
         fig,
         plant_caption(scenario.plant, scenario.params_label)
         + f" α* = {t3['alpha_star']} rad, F_L = {t3['load_force']:g} N, M_L = {t3['load_mass']:g} kg;"
@@ -249,7 +239,7 @@ def figure_7a(params: str = "calibrated", gains: str = "sample-sum", result=None
     axes[0].set_title(
         "Fig. 7a: position/stiffness control under a 2 Nm, 4 rad/s load (K*_CNS: 5 -> 10 Nm/rad at t = 3 s)", fontsize=9
     )
-    _caption(fig, _controller_caption(res.scenario))
+    add_caption(fig, _controller_caption(res.scenario))
     return fig, _control_data(res)
 
 
@@ -261,7 +251,7 @@ def figure_7b(params: str = "calibrated", gains: str = "sample-sum", result=None
     plot_activations(res, ax, totals=True)
     ax.set_xlabel(TIME_LABEL)
     ax.set_title("Fig. 7b: reciprocal activation (a_α,1 or a_α,2) and co-activation a_K", fontsize=9)
-    _caption(fig, _controller_caption(res.scenario))
+    add_caption(fig, _controller_caption(res.scenario))
     return fig, _control_data(res)
 
 
@@ -293,5 +283,5 @@ def figure_8(params: str = "calibrated", gains: str = "sample-sum", result=None)
     axes[3].set_xlabel(TIME_LABEL)
     shade_phases(axes, FIG8_PHASES)
     fig.suptitle("Fig. 8: position control and compliance adaptation under different perturbations", fontsize=10)
-    _caption(fig, _controller_caption(res.scenario) + " Obstacle at −0.1 rad (dash-dot) from 2 to 4 s.")
+    add_caption(fig, _controller_caption(res.scenario) + " Obstacle at −0.1 rad (dash-dot) from 2 to 4 s.")
     return fig, _control_data(res)

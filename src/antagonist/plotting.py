@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 __all__ = [
+    "add_caption",
     "plot_activations",
     "plot_phase_portrait",
     "plot_position",
@@ -204,6 +205,17 @@ def shade_phases(axes, phases):
         axes[0].text(
             0.5 * (a + b), 1.01, label, transform=axes[0].get_xaxis_transform(), ha="center", va="bottom", fontsize=7
         )
+
+
+def add_caption(fig, text: str):
+    """A small caption under the axes; the constrained layout keeps room for it."""
+    import textwrap
+
+    width_in, height_in = fig.get_size_inches()
+    lines = textwrap.wrap(text, width=int(width_in * 19))
+    room = (len(lines) * 7 * 1.35 + 6) / 72 / height_in
+    fig.get_layout_engine().set(rect=(0, room, 1, 1 - room))
+    fig.text(0.01, 0.004, "\n".join(lines), fontsize=7, color="0.3", ha="left", va="bottom")
 
 
 def save_figure(fig, path: str | Path, *, formats=("png",), dpi: int = 150) -> list[Path]:

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["SIGNAL_UNITS", "PhaseSummary", "RunSummary", "SimulationResult"]
+__all__ = ["SIGNAL_UNITS", "PhaseSummary", "RunSummary", "SimulationResult", "settling_time"]
 
 #: Unit of every recorded signal; per-load torques ``tau_<type>`` are in Nm.
 SIGNAL_UNITS = {
@@ -42,6 +42,24 @@ SIGNAL_UNITS = {
 
 #: Band around the target angle used for settling [rad].
 SETTLING_BAND = 0.02
+#: How long the deviation must stay in the band before the end of the record to count as settled [s].
+SETTLING_DWELL = 0.2
+
+
+def settling_time(
+    time: np.ndarray, deviation: np.ndarray, band: float = SETTLING_BAND, dwell: float = SETTLING_DWELL
+) -> float | None:
+    """The first time from which |deviation| stays within ``band`` to the end of the record.
+
+    None if it never does, or only in the last ``dwell`` seconds (too short to call settled).
+    """
+    outside = np.flatnonzero(np.abs(deviation) > band)
+    if outside.size == 0:
+        return float(time[0])
+    if outside[-1] == deviation.size - 1:
+        return None
+    settled = float(time[outside[-1] + 1])
+    return settled if time[-1] - settled >= dwell else None
 
 
 @dataclass(frozen=True)
@@ -215,13 +233,7 @@ class RunSummary:
             if not m.any():
                 continue
             tt, dd = t[m], dev[m]
-            outside = np.flatnonzero(dd > band)
-            if outside.size == 0:
-                settled = float(tt[0])
-            elif outside[-1] == tt.size - 1:
-                settled = None
-            else:
-                settled = float(tt[outside[-1] + 1])
+            settled = settling_time(tt, dd, band)
             extra = (
                 {"k_star_max": float(res.k_star[m].max()), "k_star_s_max": float(res.k_star_s[m].max())}
                 if (closed)
