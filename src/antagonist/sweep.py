@@ -624,38 +624,60 @@ def write_outputs(spec: SweepSpec, ds, out: Path, *, figure: bool = True) -> lis
 
 
 def plot_sweep(ds, spec: SweepSpec):
-    """Each metric against the first axis, one line per value of the second (generic figure)."""
-    from .plotting import pyplot
+    """The generic figure: each metric against the first axis, one line per value of the second;
+    a colour map over the first two axes when the second has more than 8 values."""
+    from .plotting import add_caption, pyplot
 
     plt = pyplot()
     metrics = [m.name for m in spec.metrics]
-    fig, axes = plt.subplots(len(metrics), 1, figsize=(7, 2.6 * len(metrics)), squeeze=False, constrained_layout=True)
     x_axis = spec.axes[0]
+    heat = spec.mode == "grid" and len(spec.axes) == 2 and len(spec.axes[1].values) > 8
+    fig, axes = plt.subplots(
+        len(metrics), 1, figsize=(7, (3.2 if heat else 2.6) * len(metrics)), squeeze=False, constrained_layout=True
+    )
     for ax, name in zip(axes[:, 0], metrics, strict=True):
         da = ds[name]
-        if spec.mode == "zip" or len(spec.axes) == 1:
+        unit = da.attrs.get("units", "")
+        label = f"{name}" + (f" [{unit}]" if unit else " [-]")
+        if heat:
+            y_axis = spec.axes[1]
+            mesh = ax.pcolormesh(
+                ds[x_axis.name].values,
+                ds[y_axis.name].values,
+                da.transpose(y_axis.name, x_axis.name).values,
+                shading="nearest",
+                cmap="viridis",
+            )
+            fig.colorbar(mesh, ax=ax, label=label)
+            ax.set_ylabel(f"{y_axis.name}" + (f" [{y_axis.unit}]" if y_axis.unit else ""))
+        elif spec.mode == "zip" or len(spec.axes) == 1:
             xs = ds[x_axis.name].values
             order = np.argsort(xs) if not isinstance(xs[0], str) else np.arange(xs.size)
             ax.plot(xs[order], da.values.reshape(-1)[order], "o-", ms=3)
+            ax.set_ylabel(label)
         else:
             other = [d for d in da.dims if d != x_axis.name]
             flat = da.transpose(x_axis.name, *other).values.reshape(len(x_axis.values), -1)
-            labels = list(itertools.product(*(ds[d].values for d in other)))
+            combos = list(itertools.product(*(ds[d].values for d in other)))
             for j in range(flat.shape[1]):
                 ax.plot(
                     ds[x_axis.name].values,
                     flat[:, j],
                     "o-",
                     ms=3,
-                    label=", ".join(f"{d} = {v}" for d, v in zip(other, labels[j], strict=True)),
+                    label=", ".join(f"{d} = {v}" for d, v in zip(other, combos[j], strict=True)),
                 )
             if flat.shape[1] <= 8:
                 ax.legend(fontsize=7)
-        unit = ds[name].attrs.get("units", "")
-        ax.set_ylabel(f"{name}" + (f" [{unit}]" if unit else " [-]"))
+            ax.set_ylabel(label)
         ax.grid(alpha=0.3)
     axes[-1, 0].set_xlabel(f"{x_axis.name}" + (f" [{x_axis.unit}]" if x_axis.unit else ""))
     axes[0, 0].set_title(spec.description or spec.name, fontsize=9)
+    add_caption(
+        fig,
+        f"Sweep '{spec.name}' on the base scenario '{spec.base_source}' (antagonist {__version__}); "
+        "NaN (blank) where a point failed: see the dataset's 'error' variable.",
+    )
     return fig
 
 
