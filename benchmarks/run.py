@@ -41,10 +41,8 @@ import peers
 
 import antagonist as ag
 from antagonist.batch import simulate_batch
-from antagonist.controller import STATE_SIZE
-from antagonist.fixed_step import run_fixed_step_kernel
 from antagonist.scenario import read_scenario_file, scenario_from_dict, with_changes
-from antagonist.simulation import prepare_fixed_run
+from antagonist.simulation import prepare_fixed_run, run_prepared
 
 TIGHT = ag.SolverOptions(engine="reference", rtol=1e-12, atol=1e-12)
 ROWS: list[dict] = []
@@ -85,32 +83,10 @@ def row(workload, tool, wall, steps, sim_time, error, note="", ours=None):
 def kernel_runner(scenario):
     """A callable running only the fixed-step kernel for ``scenario`` (inputs prepared once)."""
     run = prepare_fixed_run(scenario)
-    n = run.samples.size
-    out = np.empty((n, 4))
-    control = np.empty((n if run.closed else 1, 10))
+    out, control, _, _ = run_prepared(run)
 
     def go():
-        run_fixed_step_kernel(
-            run.grid,
-            run.substeps,
-            run.record,
-            run.alpha0,
-            run.omega0,
-            run.pc,
-            run.loads,
-            run.schedule,
-            run.linear,
-            run.closed,
-            run.cc,
-            run.position,
-            run.stiffness,
-            np.zeros(STATE_SIZE),
-            np.zeros(run.window),
-            run.limit,
-            out,
-            control,
-            np.zeros(3),
-        )
+        run_prepared(run, out, control)
         return out[:, 0].copy()
 
     return go, int(run.substeps.sum())

@@ -323,11 +323,16 @@ def fixed_failure(run: FixedRun, code: int, fail: np.ndarray, control: np.ndarra
     return divergence_message(code, t, x, w, row, run.limit)
 
 
-def _fixed(scenario, run: FixedRun):
-    """The compiled fixed-step engine (:mod:`antagonist.fixed_step`)."""
+def run_prepared(run: FixedRun, out: np.ndarray | None = None, control: np.ndarray | None = None):
+    """Run the fixed-step kernel on prepared inputs; returns (states, control, code, fail).
+
+    ``states`` has columns α, ω and (closed loop) the held a1, a2, one row per sample;
+    ``code`` is 0 or the kernel's failure code, ``fail`` the (t, α, ω) where it stopped.
+    Output arrays may be passed in to be reused.
+    """
     n = run.samples.size
-    out = np.empty((n, 4))
-    control = np.empty((n if run.closed else 1, len(CONTROLLER_SIGNALS)))
+    out = np.empty((n, 4)) if out is None else out
+    control = np.empty((n if run.closed else 1, len(CONTROLLER_SIGNALS))) if control is None else control
     fail = np.zeros(3)
     code = run_fixed_step_kernel(
         run.grid,
@@ -350,6 +355,12 @@ def _fixed(scenario, run: FixedRun):
         control,
         fail,
     )
+    return out, control, code, fail
+
+
+def _fixed(scenario, run: FixedRun):
+    """The compiled fixed-step engine (:mod:`antagonist.fixed_step`)."""
+    out, control, code, fail = run_prepared(run)
     if code:
         raise SimulationError(fixed_failure(run, code, fail, control))
     info = {"dt": scenario.solver.dt, "steps": int(run.substeps.sum()), "grid_points": int(run.grid.size)}
