@@ -239,20 +239,22 @@ def bench_batch(n, repeats):
             6.0 * len(subset),
             err,
             "error: 3 variants vs reference",
-            ours=True,
+            ours=threads is None,
         )
 
 
 def markdown() -> str:
+    """The rows as a markdown table; the ratio compares wall time per simulated ms with ours."""
     head = (
         "| workload | tool | median wall | steps | µs per step | ns per simulated ms | real-time factor | "
-        "× slower than ours | max \\|Δα\\| vs reference [rad] | note |\n|---|---|---|---|---|---|---|---|---|---|\n"
+        "× ours (per simulated ms) | max \\|Δα\\| vs reference [rad] | note |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n"
     )
     lines = []
-    ours_by_workload = {}
+    ours = {}
     for r in ROWS:
         if r.get("ours") is True:
-            ours_by_workload.setdefault(r["workload"], r["wall"])
+            ours[r["workload"]] = r["wall"] / r["sim_time"]  # the last row marked ours wins
     for r in ROWS:
         if "skipped" in r:
             lines.append(f"| {r['workload']} | {r['tool']} | skipped: {r['skipped']} | | | | | | | |")
@@ -261,8 +263,8 @@ def markdown() -> str:
         per_step = f"{wall / r['steps'] * 1e6:.3f}" if r.get("steps") else ""
         per_ms = f"{wall / (r['sim_time'] * 1e3) * 1e9:,.0f}"
         rtf = f"{r['sim_time'] / wall:,.0f}"
-        base = ours_by_workload.get(r["workload"])
-        ratio = f"{wall / base:,.1f}" if base else ""
+        base = ours.get(r["workload"])
+        ratio = f"{wall / r['sim_time'] / base:,.1f}" if base else ""
         err = "" if r["error"] is None else f"{r['error']:.1e}"
         wall_txt = f"{wall * 1e3:,.2f} ms" if wall < 10 else f"{wall:,.2f} s"
         lines.append(
