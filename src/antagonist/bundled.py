@@ -7,7 +7,7 @@ from pathlib import Path
 
 from .errors import ValidationError
 
-__all__ = ["bundled_scenario", "bundled_scenarios", "bundled_sweep", "bundled_sweeps"]
+__all__ = ["bundled_scenario", "bundled_scenarios", "bundled_sweep", "bundled_sweeps", "resolve_file"]
 
 
 def bundled_scenarios() -> list[str]:
@@ -39,3 +39,12 @@ def bundled_sweep(name: str) -> Path:
         shipped = ", ".join(bundled_sweeps())
         raise ValidationError("sweep", f"no shipped sweep named {name!r}; shipped: {shipped}")
     return Path(str(path))
+
+
+def resolve_file(text: str, kind: str, folder: Path | None = None) -> Path:
+    """A file named on the command line or in a sweep: a path if it looks like one (``.toml``,
+    a ``/``, or an existing file, relative to ``folder``), else a shipped ``kind`` by name."""
+    path = Path(text) if folder is None or Path(text).is_absolute() else Path(folder) / text
+    if path.suffix == ".toml" or path.exists() or "/" in text:
+        return path
+    return bundled_scenario(text) if kind == "scenario" else bundled_sweep(text)

@@ -18,7 +18,7 @@ import numpy as np
 from .errors import ValidationError
 from .joint import joint_stiffness, joint_viscosity
 from .parameters import PlantParams, get_path, replace_path
-from .validation import check_activation, check_number
+from .validation import Bounds, check_activation, check_number
 
 __all__ = ["METRICS", "CalibrationResult", "calibrate", "max_stiffness", "max_viscosity"]
 
@@ -142,7 +142,7 @@ def calibrate(
     for name, value in targets.items():
         if name not in METRICS:
             raise ValidationError(f"targets.{name}", f"unknown metric; choose from {', '.join(METRICS)}")
-        check_number(f"targets.{name}", value)
+        check_number(f"targets.{name}", value, Bounds(gt=0.0))
     groups = [(g,) if isinstance(g, str) else tuple(g) for g in free]
     if not groups or any(not g for g in groups):
         raise ValidationError("free", "must list at least one key path")

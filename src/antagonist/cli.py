@@ -378,15 +378,10 @@ def _cmd_reproduce(args) -> int:
 
 
 def _cmd_sweep(args) -> int:
-    from pathlib import Path
-
-    from .bundled import bundled_sweep
+    from .bundled import resolve_file
     from .sweep import load_sweep, run_sweep
 
-    path = Path(args.sweep)
-    if not (path.suffix == ".toml" or path.exists() or "/" in args.sweep):
-        path = bundled_sweep(args.sweep)
-    spec = load_sweep(path)
+    spec = load_sweep(resolve_file(args.sweep, "sweep"))
     points = len(spec.points())
     print(
         f"sweep '{spec.name}': {points} points in {len(spec.tasks())} tasks"
@@ -426,20 +421,10 @@ def _integer(low: int):
     return parse
 
 
-def _resolve_scenario(text: str):
-    from pathlib import Path
-
-    from .bundled import bundled_scenario
-
-    path = Path(text)
-    if path.suffix == ".toml" or path.exists() or "/" in text:
-        return path
-    return bundled_scenario(text)
-
-
 def _cmd_run(args) -> int:
     from pathlib import Path
 
+    from .bundled import resolve_file
     from .controller import GAIN_PRESETS
     from .plotting import plot_time_series, save_figure
     from .presets import PRESETS
@@ -452,7 +437,7 @@ def _cmd_run(args) -> int:
         raise ValidationError(
             "--gains", f"unknown gain preset {args.gains!r}; choose one of: {', '.join(GAIN_PRESETS)}"
         )
-    scenario = load_scenario(_resolve_scenario(args.scenario), params=args.params, gains=args.gains)
+    scenario = load_scenario(resolve_file(args.scenario, "scenario"), params=args.params, gains=args.gains)
     result = simulate(scenario)
     out = Path(args.out)
     try:
@@ -487,6 +472,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_USAGE
     except AntagonistError as err:
         print(f"{parser.prog} {args.command}: error: {err}", file=sys.stderr)
+        return EXIT_FAILURE
+    except OSError as err:  # a full disk, a vanished directory, no permission
+        print(f"{parser.prog} {args.command}: error: cannot write the output ({err})", file=sys.stderr)
         return EXIT_FAILURE
 
 

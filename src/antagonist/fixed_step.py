@@ -16,7 +16,7 @@ import numpy as np
 from ._jit import array_kernel, loop_kernel
 from .controller import controller_step_kernel, divergence_kernel
 from .dynamics import contacts_kernel, rhs_kernel
-from .loads import external_torque_kernel
+from .loads import CONTACT_BIT_OFFSET, MAX_CONTACT_ROWS, external_torque_kernel
 
 __all__ = [
     "events_kernel",
@@ -73,6 +73,7 @@ _MAX_EVENTS_PER_STEP = 8
 _MOVING_UP = 1 << 62
 _MOVING_DOWN = 1 << 61
 _MOTION = _MOVING_UP | _MOVING_DOWN
+assert CONTACT_BIT_OFFSET + MAX_CONTACT_ROWS <= 61, "contact bits would collide with the motion bits"
 _AT_REST = 1e-9  # rad/s
 
 

@@ -44,7 +44,9 @@ __all__ = [
     "TipForce",
     "TorquePulses",
     "TorqueStep",
+    "constant_tip_force",
     "external_torque_kernel",
+    "load_onsets",
     "load_table",
     "load_torque_kernel",
     "total_load_mass",
@@ -219,6 +221,25 @@ def load_table(loads, length: float) -> np.ndarray:
     return np.array(rows, dtype=float).reshape(len(rows), ROW_WIDTH)
 
 
+def constant_tip_force(loads, length: float) -> float:
+    """The tip force [N] equivalent to the loads acting unchanged for the whole run.
+
+    Tip forces and torque steps that start at 0 and never stop (a torque step τ counts as
+    τ / l); these, with the tip mass, are the load an equilibrium (11) balances.
+    """
+    force = 0.0
+    for ld in loads:
+        if isinstance(ld, TipForce | TorqueStep) and ld.start == 0 and ld.stop is None:
+            force += ld.force if isinstance(ld, TipForce) else ld.amplitude / length
+    return force
+
+
+def load_onsets(loads) -> list[float]:
+    """Times [s] after 0 at which a load starts acting (each pulse counts), sorted."""
+    times = {t for ld in loads for t in getattr(ld, "starts", (getattr(ld, "start", 0.0),))}
+    return sorted(t for t in times if t > 0)
+
+
 def total_load_mass(loads) -> float:
     """Sum of the :class:`LoadMass` pieces [kg]."""
     return float(sum(load.mass for load in loads if isinstance(load, LoadMass)))
@@ -274,7 +295,7 @@ def load_torque_kernel(table, k, t, t_window, alpha, omega):
 
 #: Bit of the contact word used by row k of the load table (bits 0-1 are the joint stops).
 CONTACT_BIT_OFFSET = 2
-MAX_CONTACT_ROWS = 60
+MAX_CONTACT_ROWS = 59  # bits 2..60; bits 61 and 62 are the fixed-step engine's motion bits
 
 
 @array_kernel

@@ -17,8 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .equilibrium import stiffness_range
-from .loads import LoadMass, TipForce
-from .results import settling_time
+from .loads import constant_tip_force, load_onsets, total_load_mass
+from .results import limit_excursions, settling_time
 from .stability import linearize
 
 __all__ = ["METRICS", "Metric", "RunView"]
@@ -78,25 +78,19 @@ def _effort(v: RunView) -> float:
 
 
 def _limit_contacts(v: RunView) -> float:
-    j = v.scenario.plant.joint
-    alpha = v["alpha"]
-    touching = (alpha > j.alpha_max) | (alpha < j.alpha_min)
-    return float(np.count_nonzero(touching[1:] & ~touching[:-1]) + int(touching[0]))
+    joint = v.scenario.plant.joint
+    return float(limit_excursions(v["alpha"], joint)[0]) if joint.limits.enabled else 0.0
 
 
 def _penetration(v: RunView) -> float:
-    j = v.scenario.plant.joint
-    alpha = v["alpha"]
-    return float(max(0.0, alpha.max() - j.alpha_max, j.alpha_min - alpha.min()))
+    return float(limit_excursions(v["alpha"], v.scenario.plant.joint)[1].max())
 
 
 def _decay_damping(v: RunView) -> float:
     """Damping ratio estimated from the simulation: logarithmic decrement of successive
     same-sign peaks of α − α* after the last load onset (NaN if fewer than two peaks)."""
     sc = v.scenario
-    onsets = [s for ld in sc.loads for s in getattr(ld, "starts", (getattr(ld, "start", 0.0),))]
-    onsets = [s for s in onsets if s > 0]
-    t0 = max([*onsets, 0.0])
+    t0 = max([*load_onsets(sc.loads), 0.0])
     for ld in sc.loads:  # start after a pulse has ended
         if hasattr(ld, "starts") and t0 in ld.starts:
             t0 += ld.duration
@@ -110,9 +104,7 @@ def _decay_damping(v: RunView) -> float:
 
 
 def _constant_loads(sc):
-    force = sum(ld.force for ld in sc.loads if isinstance(ld, TipForce) and ld.start == 0 and ld.stop is None)
-    mass = sum(ld.mass for ld in sc.loads if isinstance(ld, LoadMass))
-    return force, mass
+    return constant_tip_force(sc.loads, sc.plant.joint.length), total_load_mass(sc.loads)
 
 
 def _linear(sc, field_name):

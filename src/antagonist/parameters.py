@@ -18,15 +18,15 @@ Nested fields are addressed by key paths such as ``"extensor.v_max"`` or
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 from typing import Any
 
 from .constants import MuscleConstants, PlantConstants
 from .errors import ValidationError
+from .paper import TABLE_1, WORKING_RANGE
 from .validation import Bounds, Validated, check_number, param
 
-__all__ = ["JointParams", "LimitParams", "MuscleParams", "PlantParams", "describe_fields", "get_path", "replace_path"]
+__all__ = ["JointParams", "LimitParams", "MuscleParams", "PlantParams", "get_path", "replace_path"]
 
 _POSITIVE = Bounds(gt=0.0)
 _NON_NEGATIVE = Bounds(ge=0.0)
@@ -80,23 +80,23 @@ class JointParams(Validated):
     Angle α = 0 with the lever horizontal, positive = flexion (up).
     """
 
-    radius: float = param(0.03, unit="m", source="Table 1", doc="pulley radius r", bounds=_POSITIVE)
+    radius: float = param(TABLE_1["r"], unit="m", source="Table 1", doc="pulley radius r", bounds=_POSITIVE)
     inertia: float = param(
-        0.06125,
+        TABLE_1["J"],
         unit="kg m^2",
         source="Table 1, Appendix A (m l²/3)",
         doc="moment of inertia J of the lever about the joint",
         bounds=_POSITIVE,
     )
-    mass: float = param(1.5, unit="kg", source="Table 1", doc="lever mass m (at l/2)", bounds=_NON_NEGATIVE)
-    length: float = param(0.35, unit="m", source="Table 1", doc="lever length l", bounds=_POSITIVE)
+    mass: float = param(TABLE_1["m"], unit="kg", source="Table 1", doc="lever mass m (at l/2)", bounds=_NON_NEGATIVE)
+    length: float = param(TABLE_1["l"], unit="m", source="Table 1", doc="lever length l", bounds=_POSITIVE)
     g: float = param(9.81, unit="m/s^2", source="section 3", doc="gravitational acceleration", bounds=_NON_NEGATIVE)
     gravity: bool = param(True, source="MODEL.md 1", doc="include the gravity torque of eq. (7)")
     alpha_min: float = param(
-        -math.pi / 3, unit="rad", source="section 2.1", doc="lower end of the working range", bounds=Bounds()
+        WORKING_RANGE[0], unit="rad", source="section 2.1", doc="lower end of the working range", bounds=Bounds()
     )
     alpha_max: float = param(
-        math.pi / 4, unit="rad", source="section 2.1", doc="upper end of the working range", bounds=Bounds()
+        WORKING_RANGE[1], unit="rad", source="section 2.1", doc="upper end of the working range", bounds=Bounds()
     )
     limits: LimitParams = param(LimitParams(), doc="hard stops at the ends of the working range")
 
@@ -185,8 +185,11 @@ def replace_path(obj, path: str, value):
         try:
             return dataclasses.replace(node, **{name: new})
         except ValidationError as err:
-            if err.key == f"{type(node).__name__}.{name}":
-                raise ValidationError(path, err.message) from None
+            owner = f"{type(node).__name__}."
+            if err.key.startswith(owner):  # this field, or a cross-field check of its group
+                parent = ".".join(parts[:i])
+                field = err.key[len(owner) :]
+                raise ValidationError(f"{parent}.{field}" if parent else field, err.message) from None
             raise
 
     return rec(obj, 0)
@@ -199,20 +202,3 @@ def _unknown(node, path: str, i: int) -> ValidationError:
         known = ", ".join(f.name for f in dataclasses.fields(node))
         return ValidationError(where, f"unknown parameter; known here: {known}")
     return ValidationError(where, "unknown parameter: its parent is a number, not a group")
-
-
-def describe_fields(cls) -> list[dict[str, Any]]:
-    """Name, unit, source, allowed range and description of each field of a parameter class."""
-    rows = []
-    for f in dataclasses.fields(cls):
-        b = f.metadata.get("bounds")
-        rows.append(
-            {
-                "name": f.name,
-                "unit": f.metadata.get("unit", ""),
-                "source": f.metadata.get("source", ""),
-                "range": b.describe() if b is not None else "",
-                "doc": f.metadata.get("doc", ""),
-            }
-        )
-    return rows

@@ -13,7 +13,7 @@ import numpy as np
 
 from .errors import ValidationError
 from .joint import angular_acceleration
-from .loads import LoadMass, TipForce, TorqueStep
+from .loads import constant_tip_force, total_load_mass
 from .parameters import PlantParams
 from .validation import Bounds, check_number
 
@@ -109,9 +109,6 @@ def scenario_phase_portrait(scenario, **kwargs) -> PhasePortrait:
     if not act.is_constant:
         raise ValidationError("activation", "a phase portrait needs constant activations")
     length = scenario.plant.joint.length
-    tau = 0.0
-    for ld in scenario.loads:
-        if isinstance(ld, TipForce | TorqueStep) and ld.start == 0 and ld.stop is None:
-            tau += ld.force * length if isinstance(ld, TipForce) else ld.amplitude
-    mass = sum(ld.mass for ld in scenario.loads if isinstance(ld, LoadMass))
+    tau = constant_tip_force(scenario.loads, length) * length
+    mass = total_load_mass(scenario.loads)
     return phase_portrait(scenario.plant, act.a1[0], act.a2[0], load_torque=tau, load_mass=mass, **kwargs)

@@ -25,7 +25,7 @@ from pathlib import Path
 from ._version import __version__
 from .calibration import METRICS, calibrate
 from .errors import ValidationError
-from .paper import TABLE_1, TABLE_2, WORKING_RANGE
+from .paper import TABLE_1, TABLE_2
 from .parameters import JointParams, MuscleParams, PlantParams, get_path
 
 __all__ = ["PRESETS", "calibrated_plant", "paper_plant", "preset"]
@@ -36,15 +36,10 @@ CALIBRATION = {"targets": {"max_viscosity": TABLE_1["B_max"]}, "free": [("extens
 
 def paper_plant() -> PlantParams:
     """The plant with every value as printed (Tables 1 and 2, section 2.1)."""
-    joint = JointParams(
-        radius=TABLE_1["r"],
-        inertia=TABLE_1["J"],
-        mass=TABLE_1["m"],
-        length=TABLE_1["l"],
-        alpha_min=WORKING_RANGE[0],
-        alpha_max=WORKING_RANGE[1],
+    # JointParams' defaults are Table 1 and the working range of section 2.1.
+    return PlantParams(
+        joint=JointParams(), extensor=MuscleParams(**TABLE_2["M1"]), flexor=MuscleParams(**TABLE_2["M2"])
     )
-    return PlantParams(joint=joint, extensor=MuscleParams(**TABLE_2["M1"]), flexor=MuscleParams(**TABLE_2["M2"]))
 
 
 @functools.cache

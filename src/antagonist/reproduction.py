@@ -14,7 +14,7 @@ from __future__ import annotations
 import dataclasses
 import time as _time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -48,7 +48,6 @@ class ReproductionResult:
     files: list[Path]
     claims: list[dict]
     wall_time: float
-    numbers: dict = field(default_factory=dict)
 
 
 def write_columns(path: Path, columns: dict[str, np.ndarray]) -> Path:
@@ -321,7 +320,7 @@ def _claims(run: _Run) -> list[dict]:
 # -------------------------------------------------------------------------------- figures
 
 
-def _fig_paper(run: _Run, out: Path, name: str, fig, data, caption: str, report_figs: list):
+def _fig_paper(out: Path, name: str, fig, data, caption: str, report_figs: list):
     paths = save_figure(fig, out / name, formats=("png", "svg"))
     write_columns(out / f"{name}.csv", data)
     report_figs.append((out / f"{name}.png", caption))
@@ -753,7 +752,6 @@ def reproduce(
                 f"Fig. 2a ({p})",
                 lambda p=p, plant=plant: files.extend(
                     _fig_paper(
-                        run,
                         figdir,
                         f"fig2a-{p}",
                         *figures.figure_2a(plant, p),
@@ -768,7 +766,6 @@ def reproduce(
                 f"Fig. 2b ({p})",
                 lambda p=p, plant=plant: files.extend(
                     _fig_paper(
-                        run,
                         figdir,
                         f"fig2b-{p}",
                         *figures.figure_2b(plant, p),
@@ -784,7 +781,6 @@ def reproduce(
                     f"Fig. 3{letter} ({p})",
                     lambda p=p, letter=letter, case=case: files.extend(
                         _fig_paper(
-                            run,
                             figdir,
                             f"fig3{letter}-{p}",
                             *figures.figure_3(case, p, result=run.fig3(case, p)),
@@ -799,7 +795,6 @@ def reproduce(
                 f"Fig. 7a ({p})",
                 lambda p=p: files.extend(
                     _fig_paper(
-                        run,
                         figdir,
                         f"fig7a-{p}",
                         *figures.figure_7a(p, SHIPPED_GAINS, run.closed("fig7", p)),
@@ -814,7 +809,6 @@ def reproduce(
                 f"Fig. 7b ({p})",
                 lambda p=p: files.extend(
                     _fig_paper(
-                        run,
                         figdir,
                         f"fig7b-{p}",
                         *figures.figure_7b(p, SHIPPED_GAINS, run.closed("fig7", p)),
@@ -831,7 +825,6 @@ def reproduce(
                     f"Fig. 8 ({p}, gains {gains})",
                     lambda p=p, gains=gains, tag=tag: files.extend(
                         _fig_paper(
-                            run,
                             figdir,
                             f"fig8-{p}{tag}",
                             *figures.figure_8(p, gains, run.closed("fig8", p, gains)),

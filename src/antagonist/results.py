@@ -11,7 +11,9 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["SIGNAL_UNITS", "PhaseSummary", "RunSummary", "SimulationResult", "settling_time"]
+from .loads import load_onsets
+
+__all__ = ["SIGNAL_UNITS", "PhaseSummary", "RunSummary", "SimulationResult", "limit_excursions", "settling_time"]
 
 #: Unit of every recorded signal; per-load torques ``tau_<type>`` are in Nm.
 SIGNAL_UNITS = {
@@ -44,6 +46,13 @@ SIGNAL_UNITS = {
 SETTLING_BAND = 0.02
 #: How long the deviation must stay in the band before the end of the record to count as settled [s].
 SETTLING_DWELL = 0.2
+
+
+def limit_excursions(alpha: np.ndarray, joint) -> tuple[int, np.ndarray]:
+    """Entries into a joint stop, and the penetration past the working range [rad] at each sample."""
+    pen = np.maximum(alpha - joint.alpha_max, 0) + np.maximum(joint.alpha_min - alpha, 0)
+    touching = pen > 0
+    return int(np.count_nonzero(touching[1:] & ~touching[:-1]) + int(touching[0])), pen
 
 
 def settling_time(
@@ -223,7 +232,7 @@ class RunSummary:
         closed = "error" in res.signals
         target = sc.alpha_star
         dev = np.abs(res.error) if closed else np.abs(alpha - (target if target is not None else alpha[-1]))
-        onsets = {s for ld in sc.loads for s in getattr(ld, "starts", (getattr(ld, "start", 0.0),))}
+        onsets = set(load_onsets(sc.loads))
         if closed:  # reference changes start phases too (Fig. 7's stiffness step, Fig. 8's hold)
             onsets |= {p.start for ref in (sc.activation.position, sc.activation.stiffness) for p in ref.pieces}
         edges = [0.0, *sorted(s for s in onsets if 0 < s < sc.duration), sc.duration]
@@ -243,9 +252,8 @@ class RunSummary:
         window = min(1.0, sc.duration / 5)
         last = t >= t[-1] - window
         pj = sc.plant.joint
-        pen = np.maximum(alpha - pj.alpha_max, 0) + np.maximum(pj.alpha_min - alpha, 0)
+        contacts, pen = limit_excursions(alpha, pj)
         touching = pen > 0
-        contacts = int(np.count_nonzero(touching[1:] & ~touching[:-1]) + (1 if touching[0] else 0))
         dt = np.diff(t, append=t[-1])
         saturated = (res.a1 >= 1.0) | (res.a2 >= 1.0)
         spec = sc.activation if closed else None

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,16 +22,17 @@ from .activation import ActivationSchedule
 from .controller import GAIN_PRESETS, ControllerGains, ControllerOptions, ControllerSpec, Reference, ReferencePiece
 from .equilibrium import solve_equilibrium
 from .errors import ValidationError
-from .loads import LOAD_TYPES, Load, LoadMass, TipForce, total_load_mass
+from .loads import LOAD_TYPES, Load, constant_tip_force, total_load_mass
 from .parameters import PlantParams
 from .presets import PRESETS, preset
-from .validation import Bounds, Validated, param
+from .validation import Bounds, Validated, check_number, param
 
 __all__ = [
     "InitialState",
     "OutputOptions",
     "Scenario",
     "SolverOptions",
+    "flatten_keys",
     "load_scenario",
     "read_scenario_file",
     "scenario_from_dict",
@@ -38,6 +40,7 @@ __all__ = [
 ]
 
 _ANY = Bounds()
+_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]*")
 
 
 @dataclass(frozen=True)
@@ -114,6 +117,40 @@ class Scenario(Validated):
     params_label: str = param("custom", doc="parameter set, for captions")
     output: OutputOptions = param(OutputOptions(), doc="what the run records")
     solver: SolverOptions = param(SolverOptions(), doc="how the plant is integrated")
+
+    def _check(self):
+        if not _NAME.fullmatch(self.name):
+            raise ValidationError(
+                "Scenario.name",
+                f"must be a file-name-like word (letters, digits, '.', '_', '-'; no path), got {self.name!r}",
+            )
+        if isinstance(self.activation, ControllerSpec):
+            spec = self.activation
+            rate = spec.options.sample_rate
+            samples = self.duration * rate
+            if abs(samples - round(samples)) > 1e-6:
+                raise ValidationError(
+                    "Scenario.duration",
+                    f"must be a whole number of controller samples (1/{rate:g} s), got {self.duration:g} s",
+                )
+            ratio = rate / self.output.sample_rate
+            if ratio > 1 and abs(ratio - round(ratio)) > 1e-9:
+                raise ValidationError(
+                    "Scenario.output.sample_rate",
+                    f"must divide the controller's rate {rate:g} Hz "
+                    f"(closed-loop runs record every n-th sample), got {self.output.sample_rate:g}",
+                )
+            # K*_CNS divides the offset (12): it must stay positive. A piece's lowest value is at
+            # least value − |amplitude| + min(0, slope · its length).
+            pieces = spec.stiffness.pieces
+            for i, p in enumerate(pieces):
+                end = pieces[i + 1].start if i + 1 < len(pieces) else self.duration
+                low = p.value - abs(p.amplitude) + min(0.0, p.slope * max(0.0, end - p.start))
+                if low <= 0:
+                    raise ValidationError(
+                        "controller.stiffness",
+                        f"must stay > 0 [Nm/rad] over the run; piece {i} (from t = {p.start:g} s) can reach {low:g}",
+                    )
 
     @property
     def load_mass(self) -> float:
@@ -357,12 +394,13 @@ def _reject_unknown(path: str, table: dict, known: set[str]):
             raise ValidationError(_join(path, key), f"unknown key; expected one of: {', '.join(sorted(known))}")
 
 
-def _flatten(table: dict, prefix: str = "") -> dict[str, Any]:
+def flatten_keys(table: dict, prefix: str = "") -> dict[str, Any]:
+    """Nested TOML tables as dotted key paths: ``{"a": {"b": 1}}`` -> ``{"a.b": 1}``."""
     out = {}
     for key, value in table.items():
         path = f"{prefix}.{key}" if prefix else key
         if isinstance(value, dict):
-            out.update(_flatten(value, path))
+            out.update(flatten_keys(value, path))
         else:
             out[path] = value
     return out
@@ -372,12 +410,12 @@ def _plant(table) -> tuple[PlantParams, str]:
     _require_table("params", table)
     _reject_unknown("params", table, {"preset", "overrides"})
     name = table.get("preset", "paper")
-    if name not in PRESETS:
+    if not isinstance(name, str) or name not in PRESETS:
         raise ValidationError("params.preset", f"unknown preset {name!r}; choose one of: {', '.join(PRESETS)}")
     plant = preset(name)
     overrides = table.get("overrides", {})
     _require_table("params.overrides", overrides)
-    for key, value in _flatten(overrides).items():
+    for key, value in flatten_keys(overrides).items():
         try:
             plant = plant.replace({key: value})
         except ValidationError as err:
@@ -389,7 +427,7 @@ def _load(i: int, table) -> Load:
     path = f"loads[{i}]"
     _require_table(path, table)
     kind = table.get("type")
-    if kind not in LOAD_TYPES:
+    if not isinstance(kind, str) or kind not in LOAD_TYPES:
         raise ValidationError(f"{path}.type", f"must be one of {', '.join(LOAD_TYPES)}, got {kind!r}")
     fields = {k: v for k, v in table.items() if k != "type"}
     return _build(LOAD_TYPES[kind], fields, path)
@@ -442,9 +480,8 @@ def _activation(table, plant, loads, alpha_star):
 
 
 def _equilibrium(plant, loads, alpha_star, given: str, value):
-    """Solve (11) with the scenario's constant loads (tip forces from t = 0 and tip masses)."""
-    force = sum(ld.force for ld in loads if isinstance(ld, TipForce) and ld.start == 0 and ld.stop is None)
-    mass = sum(ld.mass for ld in loads if isinstance(ld, LoadMass))
+    """Solve (11) with the scenario's constant loads (:func:`~antagonist.loads.constant_tip_force`, tip masses)."""
+    force, mass = constant_tip_force(loads, plant.joint.length), total_load_mass(loads)
     try:
         eq = solve_equilibrium(plant, alpha_star, **{given: value}, load_force=force, load_mass=mass)
     except ValidationError as err:
@@ -488,7 +525,7 @@ def _gains(value) -> tuple[ControllerGains, str]:
         _require_table("controller.gains", value)
         table = dict(value)
     name = table.pop("preset", "paper")
-    if name not in GAIN_PRESETS:
+    if not isinstance(name, str) or name not in GAIN_PRESETS:
         raise ValidationError(
             "controller.gains" + ("" if isinstance(value, str) else ".preset"),
             f"unknown gain preset {name!r}; choose one of: {', '.join(GAIN_PRESETS)}",
@@ -512,9 +549,19 @@ def _reference(value, path: str) -> Reference:
         times, values = value.get("times"), value.get("values")
         if not isinstance(times, list) or not isinstance(values, list) or len(times) != len(values) or not times:
             raise ValidationError(path, "steps need equally long, non-empty lists 'times' [s] and 'values'")
+        starts = [check_number(f"{path}.times[{i}]", t, Bounds(ge=0.0), "s") for i, t in enumerate(times)]
+        if starts[0] != 0.0:
+            raise ValidationError(
+                f"{path}.times[0]", f"must be 0 [s] (the first step starts the run), got {starts[0]:g}"
+            )
+        for i in range(1, len(starts)):
+            if starts[i] <= starts[i - 1]:
+                raise ValidationError(
+                    f"{path}.times[{i}]", f"must be > times[{i - 1}] = {starts[i - 1]:g} [s], got {starts[i]:g}"
+                )
         pieces = [
-            _build(ReferencePiece, {"start": t, "value": v}, f"{path}.values[{i}]")
-            for i, (t, v) in enumerate(zip(times, values, strict=True))
+            ReferencePiece(start=t, value=check_number(f"{path}.values[{i}]", v, _ANY))
+            for i, (t, v) in enumerate(zip(starts, values, strict=True))
         ]
     elif isinstance(value, dict) and "pieces" in value:
         _reject_unknown(path, value, {"pieces"})

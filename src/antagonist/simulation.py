@@ -130,7 +130,9 @@ def simulate(scenario: Scenario) -> SimulationResult:
         acts, control = None, None
     if closed:
         # One row per controller sample, thinned to the output rate if that is lower.
-        keep = slice(None, None, max(1, round(rate / scenario.output.sample_rate)))
+        keep = np.arange(0, samples.size, max(1, round(rate / scenario.output.sample_rate)))
+        if keep[-1] != samples.size - 1:
+            keep = np.append(keep, samples.size - 1)  # always record the final state
         samples, states, acts, control = samples[keep], states[keep], acts[keep], control[keep]
     if acts is None:
         acts = _schedule_activations(samples, scenario.activation)

@@ -33,11 +33,11 @@ from typing import Any
 import numpy as np
 
 from ._version import __version__
-from .bundled import bundled_scenario
+from .bundled import resolve_file
 from .controller import ControllerSpec
 from .errors import ValidationError
 from .metrics import METRICS, RunView
-from .scenario import read_scenario_file, scenario_from_dict, with_changes
+from .scenario import flatten_keys, read_scenario_file, scenario_from_dict, with_changes
 
 __all__ = ["Axis", "MetricSpec", "SweepSpec", "assemble", "load_sweep", "run_sweep", "run_task"]
 
@@ -155,13 +155,12 @@ def sweep_from_dict(data: dict, folder: Path = Path("."), default_name: str = "s
     base_source = head["base"]
     if not isinstance(base_source, str):
         raise ValidationError("sweep.base", f"must be a scenario name or path, got {base_source!r}")
-    candidate = (folder / base_source) if not Path(base_source).is_absolute() else Path(base_source)
-    base_path = candidate if candidate.suffix == ".toml" or candidate.exists() else bundled_scenario(base_source)
+    base_path = resolve_file(base_source, "scenario", folder)
     base = read_scenario_file(base_path)
     changes = data.get("set", {})
     if not isinstance(changes, dict):
         raise ValidationError("set", f"must be a table of key paths, got {changes!r}")
-    changes = _flatten(changes)
+    changes = flatten_keys(changes)
     try:
         base_scenario = scenario_from_dict(with_changes(base, changes))
     except ValidationError as err:
@@ -198,7 +197,7 @@ def sweep_from_dict(data: dict, folder: Path = Path("."), default_name: str = "s
         _check_axis_paths(i, axis, base, changes)
 
     figure = head.get("figure")
-    if figure is not None and figure not in SWEEP_FIGURES:
+    if figure is not None and (not isinstance(figure, str) or figure not in SWEEP_FIGURES):
         raise ValidationError("sweep.figure", f"unknown figure {figure!r}; known: {', '.join(SWEEP_FIGURES)}")
     name = head.get("name", default_name)
     if not isinstance(name, str) or not name or any(c in name for c in "/\\"):
@@ -216,17 +215,6 @@ def sweep_from_dict(data: dict, folder: Path = Path("."), default_name: str = "s
         figure=figure,
         changes=changes,
     )
-
-
-def _flatten(table: dict, prefix: str = "") -> dict:
-    out = {}
-    for key, value in table.items():
-        path = f"{prefix}.{key}" if prefix else key
-        if isinstance(value, dict) and not key.endswith("]"):
-            out.update(_flatten(value, path))
-        else:
-            out[path] = value
-    return out
 
 
 def _window(value, key):

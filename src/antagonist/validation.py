@@ -124,8 +124,8 @@ def param(
 ):
     """A dataclass field carrying its unit, source, allowed range and description.
 
-    :class:`Validated` reads the metadata to check the field at construction;
-    :func:`~antagonist.parameters.describe_fields` reads it to document the class.
+    :class:`Validated` reads the metadata to check the field at construction and
+    to name the field, its unit and its allowed range in error messages.
     """
     meta = {"unit": unit, "source": source, "doc": doc, "bounds": bounds, "choices": choices}
     return dataclasses.field(default=default, metadata=meta)
