@@ -109,6 +109,30 @@ def test_batch_needs_one_time_axis(fig7_variants):
         simulate_batch([fig7_variants[0], fig7_variants[1].replace(duration=3.0)])
 
 
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"signals": ["alpha", "angle"]}, r"signals: unknown signal 'angle' for scenarios\[0\]; known: a1, "),
+        ({"signals": "alpha"}, "signals: must be a non-empty list"),
+        ({"every": 2.5}, "every: must be an integer >= 1, got 2.5"),
+        ({"every": 0}, "every: must be an integer >= 1, got 0"),
+    ],
+)
+def test_batch_rejects_bad_arguments_before_running(fig7_variants, kwargs, message, monkeypatch):
+    import antagonist.batch
+
+    monkeypatch.setattr(antagonist.batch, "_run_chunk", lambda chunk: pytest.fail("ran before checking"))
+    with pytest.raises(ag.ValidationError, match=message):
+        simulate_batch(fig7_variants[:1], **kwargs)
+
+
+def test_batch_keeps_per_load_torques(fig7_variants):
+    res = simulate_batch(fig7_variants[:1], signals=["tau_sine_torque"], every=10)
+    np.testing.assert_array_equal(
+        res.signals["tau_sine_torque"][0], ag.simulate(fig7_variants[0]).signals["tau_sine_torque"][::10]
+    )
+
+
 def test_compiled_code_is_cached_on_disk():
     # A second process loads the fixed-step kernel from the cache instead of compiling it.
     code = textwrap.dedent("""

@@ -102,6 +102,8 @@ BAD = [
     ),
     ("overlapping pulses", GOOD.replace("starts = [0.5]", "starts = [0.5, 0.51]"), "loads[1].starts: pulses at 0.5 s"),
     ("invalid TOML", "duration = = 1", "invalid TOML"),
+    ("path-like name", 'name = "../escape"\n' + GOOD, "name: must be a file-name-like word"),
+    ("list-typed name", 'name = ["a", "b"]\n' + GOOD, "name: must be"),
 ]
 
 
@@ -200,6 +202,34 @@ BAD_CLOSED = [
             "position = -0.3", "position = { pieces = [{ start = 0.0, value = -0.3 }, { start = 0.0, value = 0.1 }] }"
         ),
         "controller.position.pieces: starts must increase strictly",
+    ),
+    (
+        "duration between controller samples",
+        CLOSED.replace("duration = 1.0", "duration = 1.0005"),
+        "duration: must be a whole number of controller samples (1/1000 s), got 1.0005 s",
+    ),
+    (
+        "output rate not dividing the controller's",
+        CLOSED + "[output]\nsample_rate = 300.0\n",
+        "output.sample_rate: must divide the controller's rate 1000 Hz",
+    ),
+    (
+        "stiffness set-point reaching zero",
+        CLOSED.replace("values = [5.0, 10.0]", "values = [5.0, 0.0]"),
+        "controller.stiffness: must stay > 0 [Nm/rad] over the run; piece 1 (from t = 0.5 s) can reach 0",
+    ),
+    (
+        "sine set-point dipping below zero",
+        CLOSED.replace(
+            "stiffness = { times = [0.0, 0.5], values = [5.0, 10.0] }",
+            "stiffness = { pieces = [{ start = 0.0, value = 5.0, amplitude = 6.0, frequency = 1.0 }] }",
+        ),
+        "controller.stiffness: must stay > 0 [Nm/rad] over the run; piece 0 (from t = 0 s) can reach -1",
+    ),
+    (
+        "steps with a bad time",
+        CLOSED.replace("times = [0.0, 0.5]", 'times = [0.0, "x"]'),
+        "controller.stiffness.times[1]: must be >= 0 [s], got 'x' (not a number)",
     ),
 ]
 

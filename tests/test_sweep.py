@@ -137,27 +137,42 @@ def test_ctrl_c_on_the_command_line(tmp_path, capsys, monkeypatch):
     assert "continue with --resume" in capsys.readouterr().err
 
 
+def _interrupted_run(spec, out):
+    def interrupt(_index):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(spec, out, workers=1, progress=False, on_task=interrupt)
+
+
 def test_resume_refuses_another_sweeps_checkpoints(tmp_path, capsys):
     out = tmp_path / "out"
-    assert (
-        main(
-            [
-                "sweep",
-                str(write(tmp_path, SMALL.replace("{stiffness}", "[4.0]"))),
-                "--out",
-                str(out),
-                "--workers",
-                "1",
-                "--quiet",
-                "--no-figure",
-            ]
-        )
-        == 0
-    )
-    capsys.readouterr()
+    _interrupted_run(load_sweep(write(tmp_path, SMALL.replace("{stiffness}", "[4.0, 6.0]"))), out)
     other = write(tmp_path, SMALL.replace("{stiffness}", "[5.0]"))
     assert main(["sweep", str(other), "--out", str(out), "--resume", "--quiet"]) == 2
     assert "belong to another sweep" in capsys.readouterr().err
+
+
+def test_checkpoints_are_never_discarded_silently(tmp_path, capsys):
+    path = write(tmp_path, SMALL.replace("{stiffness}", "[4.0, 6.0]"))
+    out = tmp_path / "out"
+    _interrupted_run(load_sweep(path), out)
+    finished = len(list((out / "small.checkpoints").glob("task-*.json")))
+    assert finished >= 1
+    assert main(["sweep", str(path), "--out", str(out), "--quiet", "--no-figure"]) == 2
+    err = capsys.readouterr().err
+    assert f"holds {finished} finished task(s) of an interrupted run" in err
+    assert "--resume" in err
+    assert "--restart" in err
+    assert len(list((out / "small.checkpoints").glob("task-*.json"))) == finished  # untouched
+    assert main(["sweep", str(path), "--out", str(out), "--quiet", "--no-figure", "--restart"]) == 0
+    assert "resumed" not in capsys.readouterr().out  # started over
+    assert (out / "small.nc").exists()
+    assert not (out / "small.checkpoints").exists()  # the dataset holds every point now
+    # a second complete run needs no flag
+    assert main(["sweep", str(path), "--out", str(out), "--quiet", "--no-figure"]) == 0
+    assert main(["sweep", str(path), "--out", str(out), "--resume", "--restart"]) == 2
+    assert "--restart: cannot be combined with --resume" in capsys.readouterr().err
 
 
 def test_failed_points_are_recorded_and_the_sweep_goes_on(tmp_path):
@@ -213,6 +228,24 @@ BAD = [
         "zip mismatch",
         SMALL.replace("chunk_size = 2", 'chunk_size = 2\nmode = "zip"'),
         "axes: in mode 'zip' every axis must have the same number of values",
+    ),
+    (
+        "linearisation metric on a closed loop",
+        SMALL.replace('"effort"', '"damping_ratio_linear"'),
+        "sweep.metrics[2]: damping_ratio_linear needs an open-loop base scenario with constant activations",
+    ),
+    (
+        "figure without its axes",
+        SMALL.replace("chunk_size = 2", 'chunk_size = 2\nfigure = "adaptive-frequency"'),
+        "sweep.figure: figure 'adaptive-frequency' needs a grid over exactly the axes frequency, amplitude; "
+        "this sweep has mode 'grid' and axes amplitude, k_star_cns",
+    ),
+    (
+        "figure without its metrics",
+        SMALL.replace("chunk_size = 2", 'chunk_size = 2\nfigure = "adaptive-frequency"')
+        .replace('name = "k_star_cns"', 'name = "frequency"')
+        .replace('path = "controller.stiffness.values[0]"', 'path = "loads[0].frequency"'),
+        "sweep.figure: figure 'adaptive-frequency' needs the metrics mean_k_star, rms_error_under_load",
     ),
     ("unknown base", SMALL.replace('base = "fig7"', 'base = "fig9"'), "scenario: no shipped scenario named 'fig9'"),
     ("invalid TOML", "[sweep\nname = 1", "invalid TOML"),

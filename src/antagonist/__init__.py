@@ -1,7 +1,7 @@
 """antagonist: joints driven by antagonistic Hill-type muscles.
 
-Implements the plant, the static analysis and (in later modules) the simulation and the
-bio-inspired controller of "Physiologically based control laws featuring antagonistic
+Implements the plant, its static analysis, the simulation (one run, batches, sweeps) and
+the bio-inspired controller of "Physiologically based control laws featuring antagonistic
 muscle co-activation for stable compliant joint drives". Conventions and every deviation
 from the printed paper are documented in ``docs/model.md``.
 

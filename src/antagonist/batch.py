@@ -10,6 +10,7 @@ diverged) is recorded with its reason and NaN signals; the others are unaffected
 
 from __future__ import annotations
 
+import numbers
 import time as _time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -24,7 +25,7 @@ from .errors import ValidationError
 from .fixed_step import run_fixed_step_kernel
 from .results import SIGNAL_UNITS
 from .scenario import Scenario, SolverOptions
-from .simulation import FixedRun, _signals, fixed_failure, prepare_fixed_run
+from .simulation import FixedRun, _signals, fixed_failure, load_signal_names, prepare_fixed_run
 
 __all__ = ["BATCH_SIGNALS", "BatchResult", "run_variants", "simulate_batch", "variant_signals"]
 
@@ -167,8 +168,9 @@ def simulate_batch(
     )
     if not scenarios:
         raise ValidationError("scenarios", "must hold at least one scenario")
-    if int(every) < 1:
+    if isinstance(every, bool) or not isinstance(every, numbers.Integral) or every < 1:
         raise ValidationError("every", f"must be an integer >= 1, got {every!r}")
+    _check_signal_names(scenarios, signals)
     started = _time.perf_counter()
     previous = numba.get_num_threads()
     if threads is not None:
@@ -203,6 +205,20 @@ def simulate_batch(
     finally:
         numba.set_num_threads(previous)
     return BatchResult(time=samples[keep], signals=out, errors=errors, scenarios=scenarios, info=info)
+
+
+def _check_signal_names(scenarios, names):
+    """Reject an unknown signal before anything runs (not after the last variant)."""
+    if isinstance(names, str) or not names:
+        raise ValidationError("signals", f"must be a non-empty list of signal names, got {names!r}")
+    common = set(BATCH_SIGNALS) | (set(SIGNAL_UNITS) - {"time"})
+    for i, sc in enumerate(scenarios):
+        known = common | set(load_signal_names([ld for ld in sc.loads if ld.rows(sc.plant.joint.length)]))
+        for name in names:
+            if name not in known:
+                raise ValidationError(
+                    "signals", f"unknown signal {name!r} for scenarios[{i}]; known: {', '.join(sorted(known))}"
+                )
 
 
 def _as_fixed(solver: SolverOptions) -> SolverOptions:

@@ -178,7 +178,7 @@ def _build_parser() -> argparse.ArgumentParser:
         "(adaptive-frequency, damping-coactivation, stiffness-range, fig7-grid-10000). Writes DIR/NAME.nc "
         "(an xarray Dataset: axes as coordinates, metrics with units), DIR/NAME.csv and DIR/NAME.png, "
         "checkpointing every finished task in DIR/NAME.checkpoints so that --resume continues an "
-        "interrupted run.",
+        "interrupted run (--restart discards it; the checkpoints are deleted once the outputs are written).",
     )
     p.add_argument("sweep", metavar="SWEEP", help="a sweep TOML file, or the name of a shipped one")
     p.add_argument("--out", default="results", metavar="DIR", help="output directory (default: %(default)s)")
@@ -192,6 +192,7 @@ def _build_parser() -> argparse.ArgumentParser:
         help="run on the Dask distributed scheduler at ADDRESS (tcp://host:port)",
     )
     p.add_argument("--resume", action="store_true", help="continue an interrupted run from its checkpoints")
+    p.add_argument("--restart", action="store_true", help="discard the checkpoints of an interrupted run, start over")
     p.add_argument("--no-figure", action="store_true", help="do not draw the PNG")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(run=_cmd_sweep)
@@ -395,6 +396,7 @@ def _cmd_sweep(args) -> int:
             workers=args.workers,
             scheduler=args.scheduler,
             resume=args.resume,
+            restart=args.restart,
             progress=not args.quiet,
             figure=not args.no_figure,
         )

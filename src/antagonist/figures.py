@@ -12,7 +12,7 @@ import numpy as np
 
 from .bundled import bundled_scenario
 from .joint import joint_stiffness, muscle_forces
-from .paper import TABLE_3
+from .loads import constant_tip_force
 from .phase import scenario_phase_portrait
 from .plotting import (
     ALPHA_LABEL,
@@ -157,7 +157,7 @@ def figure_3(case: str, params: str = "calibrated", result=None):
         2, 1, figsize=(6.2, 7.6), constrained_layout=True, gridspec_kw={"height_ratios": [1, 1.3]}
     )
     ax_t.plot(res.time, res.alpha, color="k", lw=1.2, label="α")
-    ax_t.axhline(scenario.alpha_star, color="tab:blue", ls="--", lw=0.9, label="α* = −0.4 rad")
+    ax_t.axhline(scenario.alpha_star, color="tab:blue", ls="--", lw=0.9, label=f"α* = {scenario.alpha_star:g} rad")
     ax_t.set_xlabel(TIME_LABEL)
     ax_t.set_ylabel(ALPHA_LABEL)
     ax_k = ax_t.twinx()
@@ -177,14 +177,25 @@ def figure_3(case: str, params: str = "calibrated", result=None):
         trajectories=[res],
         working_range=(scenario.plant.joint.alpha_min, scenario.plant.joint.alpha_max),
     )
-    ax_p.set_title("vector field (constant loads) and trajectory from (0.5 rad, 5 rad/s)", fontsize=9)
-    t3 = TABLE_3
+    start = scenario.initial
+    ax_p.set_title(
+        f"vector field (constant loads) and trajectory from ({start.alpha:g} rad, {start.omega:g} rad/s)", fontsize=9
+    )
+    force = constant_tip_force(scenario.loads, scenario.plant.joint.length)
+    pulses = [ld for ld in scenario.loads if ld.type_name == "torque_pulses"]
+    impulse = "".join(
+        f" impulse τ_L = {p.amplitude:g} Nm for {p.duration * 1e3:g} ms at t = "
+        + ", ".join(f"{s:g}" for s in p.starts)
+        + " s (dotted);"
+        for p in pulses
+    )
     add_caption(
         fig,
         plant_caption(scenario.plant, scenario.params_label)
-        + f" α* = {t3['alpha_star']} rad, F_L = {t3['load_force']:g} N, M_L = {t3['load_mass']:g} kg;"
-        f" impulse τ_L = {t3['impulse_torque']:g} Nm for {t3['impulse_duration'] * 1e3:g} ms at "
-        f"t = {t3['impulse_time']:g} s (dotted). " + CONVENTIONS,
+        + f" α* = {scenario.alpha_star:g} rad, F_L = {force:g} N, M_L = {scenario.load_mass:g} kg;"
+        + impulse
+        + " "
+        + CONVENTIONS,
     )
     data = {"time": res.time, "alpha": res.alpha, "omega": res.omega, "stiffness": res.stiffness}
     return fig, data
@@ -255,12 +266,36 @@ def figure_7b(params: str = "calibrated", gains: str = "sample-sum", result=None
     return fig, _control_data(res)
 
 
-FIG8_PHASES = (
-    (2.0, 4.0, "collision"),
-    (8.0, 12.0, "4 rad/s load"),
-    (12.0, 16.0, "40 rad/s load"),
-    (16.0, 20.0, "pulses"),
-)
+def fig8_phases(scenario) -> dict:
+    """The perturbation windows of a Fig. 8 scenario, read from its loads.
+
+    Returns ``{"collision": (start, stop, angle), "sine": [(start, stop, frequency), ...]
+    (slowest first), "pulses": (start, ...)}``; a kind the scenario lacks is missing.
+    """
+    out: dict = {}
+    sines = []
+    for ld in scenario.loads:
+        stop = scenario.duration if getattr(ld, "stop", None) is None else ld.stop
+        if ld.type_name == "obstacle":
+            out["collision"] = (ld.start, stop, ld.angle)
+        elif ld.type_name == "sine_torque":
+            sines.append((ld.start, stop, ld.frequency))
+        elif ld.type_name == "torque_pulses":
+            out["pulses"] = tuple(ld.starts)
+    if sines:
+        out["sine"] = sorted(sines, key=lambda s: s[2])
+    return out
+
+
+def _fig8_shading(scenario) -> list[tuple[float, float, str]]:
+    phases = fig8_phases(scenario)
+    shading = []
+    if "collision" in phases:
+        shading.append((*phases["collision"][:2], "collision"))
+    shading += [(a, b, f"{f:g} rad/s load") for a, b, f in phases.get("sine", [])]
+    if "pulses" in phases:
+        shading.append((max(0.0, min(phases["pulses"]) - 1.0), scenario.duration, "pulses"))
+    return shading
 
 
 def figure_8(params: str = "calibrated", gains: str = "sample-sum", result=None):
@@ -276,12 +311,19 @@ def figure_8(params: str = "calibrated", gains: str = "sample-sum", result=None)
         gridspec_kw={"height_ratios": [1.3, 1.1, 0.7, 1.0]},
     )
     plot_position(res, axes[0])
-    axes[0].axhline(-0.1, color="tab:brown", lw=0.7, ls="-.")
+    collision = fig8_phases(res.scenario).get("collision")
+    if collision is not None:
+        axes[0].axhline(collision[2], color="tab:brown", lw=0.7, ls="-.")
     plot_stiffness(res, axes[1])
     plot_load(res, axes[2])
     plot_activations(res, axes[3])
     axes[3].set_xlabel(TIME_LABEL)
-    shade_phases(axes, FIG8_PHASES)
+    shade_phases(axes, _fig8_shading(res.scenario))
     fig.suptitle("Fig. 8: position control and compliance adaptation under different perturbations", fontsize=10)
-    add_caption(fig, _controller_caption(res.scenario) + " Obstacle at −0.1 rad (dash-dot) from 2 to 4 s.")
+    obstacle = (
+        f" Obstacle at {collision[2]:g} rad (dash-dot) from {collision[0]:g} to {collision[1]:g} s."
+        if collision is not None
+        else ""
+    )
+    add_caption(fig, _controller_caption(res.scenario) + obstacle)
     return fig, _control_data(res)

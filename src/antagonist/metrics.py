@@ -58,6 +58,7 @@ class Metric:
     compute: Callable
     static: bool = False  # computed from the scenario alone, without simulating
     closed_loop_only: bool = False
+    open_loop_only: bool = False  # needs constant activations and alpha_star (a linearisation)
 
 
 def _settling_time(v: RunView) -> float:
@@ -223,6 +224,7 @@ METRICS: dict[str, Metric] = dict(
             (),
             lambda sc: _linear(sc, "damping_ratio"),
             static=True,
+            open_loop_only=True,
         ),
         _m(
             "natural_frequency_linear",
@@ -231,6 +233,7 @@ METRICS: dict[str, Metric] = dict(
             (),
             lambda sc: _linear(sc, "natural_frequency"),
             static=True,
+            open_loop_only=True,
         ),
         _m(
             "k_min_reachable",

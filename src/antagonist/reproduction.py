@@ -22,10 +22,12 @@ import numpy as np
 from . import figures
 from ._version import __version__
 from .calibration import max_stiffness, max_viscosity
+from .controller import GAIN_PRESETS, ControllerOptions
 from .equilibrium import solve_equilibrium
-from .figures import FIG3_CASES, closed_loop_scenario, fig3_scenario
-from .joint import joint_viscosity
-from .paper import TABLE_1, TABLE_3
+from .figures import FIG3_CASES, closed_loop_scenario, fig3_scenario, fig8_phases
+from .joint import joint_stiffness, joint_viscosity
+from .metrics import METRICS
+from .paper import TABLE_1, TABLE_2, TABLE_3
 from .plotting import ALPHA_LABEL, K_LABEL, TIME_LABEL, pyplot, save_figure
 from .presets import preset
 from .report import Report
@@ -120,12 +122,17 @@ def _claims(run: _Run) -> list[dict]:
         rows.append(row)
 
     def k_max(p):
-        k, at = max_stiffness(preset(p))
+        plant = preset(p)
+        k, at = max_stiffness(plant)
         rel = k / TABLE_1["K_max"] - 1
+        wide = np.linspace(-np.pi / 2, np.pi / 2, 200_001)
+        k_wide = joint_stiffness(plant, wide, 0.0, 1.0, 1.0)
+        i = int(np.nanargmax(k_wide))
         return (
             f"{k:.1f} Nm/rad at α = {at:.3f} rad",
             abs(rel) <= 0.02,
-            f"{100 * rel:+.1f} %; not traced to a misprint (34.0 just below the jump at 0.833 rad, outside the range)",
+            f"{100 * rel:+.1f} %; not traced to a misprint (over [−π/2, π/2] the largest K is "
+            f"{k_wide[i]:.1f} at {wide[i]:.3f} rad, outside the working range)",
         )
 
     add("Table 1", "K_max, max co-activation, low velocity", "35 Nm/rad", k_max)
@@ -211,10 +218,12 @@ def _claims(run: _Run) -> list[dict]:
         phase = res.summary().phases[0]
         ok = phase.settled_at is not None and phase.settled_at < TABLE_3["impulse_time"]
         text = f"within ±0.02 rad from t = {phase.settled_at:.2f} s" if ok else "not settled by t = 2 s"
+        zeta = METRICS["damping_ratio_linear"].compute(res.scenario)
         reason = (
-            "damping ratio 0.53"
+            f"linearised damping ratio {zeta:.2f}"
             if ok
-            else f"barely damped (ζ ≈ 0.03): still swinging {res.summary().final_swing:.2f} rad p-p at 5 s"
+            else f"barely damped (linearised ζ = {zeta:.3f}): still swinging {res.summary().final_swing:.2f} rad "
+            f"p-p over the last {res.summary().final_swing_window:g} s"
         )
         return text, ok, reason
 
@@ -285,23 +294,32 @@ def _claims(run: _Run) -> list[dict]:
             m = (res.time >= lo) & (res.time < hi)
             return float(res.k_star[m].max())
 
+        def k_cns(res, t):
+            return float(res.scenario.activation.stiffness(t))
+
         def collision(p, gains=gains):
             res = run.closed("fig8", p, gains)
-            k = kmax(res, 2.0, 4.0)
-            back = float(res.k_star[np.searchsorted(res.time, 5.0)])
+            start, stop, _ = fig8_phases(res.scenario)["collision"]
+            k = kmax(res, start, stop)
+            later = stop + 1.0
+            back = float(res.k_star[np.searchsorted(res.time, later)])
+            rises = k > 4.0 / 3.0 * k_cns(res, start)  # "rises": a third above the set-point
             return (
-                f"max K* {k:.3g} Nm/rad, {back:.3g} at t = 5 s",
-                k > 4.0 and back == 3.0,
-                "rises in contact, K*_CNS = 3 after" if k > 4.0 else "no visible rise (MODEL.md 5.3)",
+                f"max K* {k:.3g} Nm/rad, {back:.3g} at t = {later:g} s",
+                rises and back == k_cns(res, later),
+                f"rises in contact, K*_CNS = {k_cns(res, later):g} after"
+                if rises
+                else "no visible rise (MODEL.md 5.3)",
             )
 
         add("Section 6.2", "K* rises at the collision and returns to K*_CNS" + tag, "rises, returns", collision)
 
         def frequency(p, gains=gains):
             res = run.closed("fig8", p, gains)
-            low, high = kmax(res, 8.0, 12.0), kmax(res, 12.0, 16.0)
+            (a, b, f_low), (c, d, f_high) = fig8_phases(res.scenario)["sine"]
+            low, high = kmax(res, a, b), kmax(res, c, d)
             return (
-                f"max K* {low:.3g} (4 rad/s) vs {high:.3g} Nm/rad (40 rad/s)",
+                f"max K* {low:.3g} ({f_low:g} rad/s) vs {high:.3g} Nm/rad ({f_high:g} rad/s)",
                 high > 2 * low,
                 "compliant at low, stiff at high frequency" if high > 2 * low else "no contrast",
             )
@@ -310,8 +328,14 @@ def _claims(run: _Run) -> list[dict]:
 
         def pulses(p, gains=gains):
             res = run.closed("fig8", p, gains)
-            ks = [kmax(res, s, s + 0.2) for s in (17.0, 18.5)]
-            return f"max K* {ks[0]:.3g}, {ks[1]:.3g} Nm/rad", min(ks) > 4.0, "K*_CNS = 3 before each pulse"
+            starts = fig8_phases(res.scenario)["pulses"]
+            ks = [kmax(res, s, s + 0.2) for s in starts]
+            before = k_cns(res, starts[0])
+            return (
+                "max K* " + ", ".join(f"{k:.3g}" for k in ks) + " Nm/rad",
+                min(ks) > 4.0 / 3.0 * before,
+                f"K*_CNS = {before:g} before each pulse",
+            )
 
         add("Section 6.2", "K* rises at each torque pulse" + tag, "rises", pulses)
     return rows
@@ -386,8 +410,9 @@ def _ambiguity_figures(run: _Run, figdir: Path) -> list[tuple]:
             "ambiguity-vmax-fig3c",
             fig,
             data,
-            "With the printed V_max = 150 m/s the joint's viscosity is 16× "
-            "below Table 1 and the high case still swings after 5 s; with V_max fitted to B_max = 4 Nms/rad it "
+            f"With the printed V_max = {TABLE_2['M1']['v_max']:g} m/s the joint's viscosity is "
+            f"{TABLE_1['B_max'] / max_viscosity(preset('paper'))[0]:.0f}× below Table 1 and the high case still "
+            f"swings at the end of the run; with V_max fitted to B_max = {TABLE_1['B_max']:g} Nms/rad it "
             "settles before the impulse, as the paper describes.",
             "V_max",
         )
@@ -413,7 +438,8 @@ def _ambiguity_figures(run: _Run, figdir: Path) -> list[tuple]:
             "ambiguity-appendix-b",
             fig,
             {"alpha": alpha, "viscosity": b, "viscosity_as_printed": printed_b},
-            "The printed expression lacks one factor r = 0.03 m: it would be 33× too large and in N s. Ours "
+            f"The printed expression lacks one factor r = {TABLE_1['r']:g} m: it would be {1 / TABLE_1['r']:.0f}× "
+            "too large and in N s. Ours "
             "matches finite differences of the torque to 1e-6 (tests/test_joint.py).",
             "Appendix B",
         )
@@ -582,76 +608,94 @@ def _ambiguity_figures(run: _Run, figdir: Path) -> list[tuple]:
 # ---------------------------------------------------------------------------------- report
 
 
-_AMBIGUITIES = [
-    (
-        "Gravity and the horizontal plane",
-        "The text says the lever moves in the horizontal plane, but (7) has a "
-        "gravity torque and Table 3 is reproduced only with it.",
-        "Gravity on (`JointParams.gravity`, switchable).",
-        None,
-    ),
-    (
-        "The load mass of Table 3",
-        "M_L = 3 kg, its role unstated.",
-        "A point mass at the tip: M_L l² in the inertia and its weight in τ_G (MODEL.md 5.1).",
-        "ambiguity-table3-load-mass",
-    ),
-    (
-        "V_max of Table 2",
-        "V_max = 150 m/s gives B_max = 0.25 Nms/rad, 16× below Table 1's 4.",
-        "Two presets: `paper` (as printed) and `calibrated` (V_max = 9.26 m/s, fitted by `calibrate` to B_max = 4).",
-        "ambiguity-vmax-fig3c",
-    ),
-    (
-        "Appendix B",
-        "The printed viscosity lacks one factor r.",
-        "The exact derivative B = −∂τ/∂ω, checked against "
-        "finite differences; B jumps at ω = 0 and both one-sided values are reported.",
-        "ambiguity-appendix-b",
-    ),
-    (
-        "Eq. (15)",
-        "Garbled ('I/I').",
-        "a_α1 = |c_ff (α* + Δα) + c_pα a_ms| I, a_α2 = |...| (1 − I), I = 1 if e < 0.",
-        "ambiguity-eq15",
-    ),
-    (
-        "The adaptation gain of (17)",
-        "Read literally, c_S = 0.25 has no visible effect.",
-        "One equation, two gain "
-        "presets: `paper` (0.25) and `sample-sum` (250, the integral as a sum of 1 ms samples); the shipped Fig. 7 and "
-        "Fig. 8 scenarios use `sample-sum`, and the report shows both.",
-        "ambiguity-adaptation-gain",
-    ),
-    (
-        "The sign of (12)",
-        "With τ_L signed as in (7), Δα = +τ_L/K* moves the reference against the load.",
-        '`offset_sign = "compliant"`: Δα = −τ_L/K*, the compliant reference bounded to the working range.',
-        "ambiguity-offset-sign",
-    ),
-    (
-        "The algebraic loop K_comp ← a_K ← e_K",
-        "Unstated.",
-        'Solved exactly at each controller sample (`algebraic_loop = "solve"`).',
-        "ambiguity-algebraic-loop",
-    ),
-    (
-        "The spindle's derivative and the controller's rate",
-        "The paper's controller ran in continuous time (Simulink).",
-        "A sampled-data controller, 1 kHz by default, with de/dt = dα*/dt − ω; Fig. 8 runs at 2 kHz.",
-        "ambiguity-collision",
-    ),
-    ("Joint limits", "A working range, no mechanism.", "Hard stops, switchable.", "ambiguity-joint-limits"),
-    (
-        "Other details",
-        "Unstated: the impulse's direction in Fig. 3, the Fig. 8 reference and pulse times, start-up, "
-        "anti-windup, F_V beyond V_max.",
-        "Impulse τ_L = +20 Nm (pushes down); reference −0.3 − 0.4 sin(π t/2) until "
-        "6 s; pulses at 17 and 18.5 s; controller states zero at t = 0; conditional-integration anti-windup (no effect "
-        "in the shipped scenarios); F_V clamped at 0.",
-        None,
-    ),
-]
+def _ambiguities() -> list[tuple[str, str, str, str | None]]:
+    """(title, what the paper says, our choice, figure stem): the report's ambiguity section.
+
+    The numbers in the text come from the presets and the shipped scenarios.
+    """
+    b_paper = max_viscosity(preset("paper"))[0]
+    vmax_printed, vmax_fitted = TABLE_2["M1"]["v_max"], preset("calibrated").extensor.v_max
+    fig3 = fig3_scenario("high", "calibrated")
+    impulse = next(ld for ld in fig3.loads if ld.type_name == "torque_pulses")
+    fig8 = closed_loop_scenario("fig8")
+    rate8, pulses8 = fig8.activation.options.sample_rate, fig8_phases(fig8)["pulses"]
+    ref = fig8.activation.position.pieces
+    default_rate = ControllerOptions().sample_rate
+    c_s_paper, c_s_sum = GAIN_PRESETS["paper"].c_s, GAIN_PRESETS["sample-sum"].c_s
+    return [
+        (
+            "Gravity and the horizontal plane",
+            "The text says the lever moves in the horizontal plane, but (7) has a "
+            "gravity torque and Table 3 is reproduced only with it.",
+            "Gravity on (`JointParams.gravity`, switchable).",
+            None,
+        ),
+        (
+            "The load mass of Table 3",
+            f"M_L = {TABLE_3['load_mass']:g} kg, its role unstated.",
+            "A point mass at the tip: M_L l² in the inertia and its weight in τ_G (MODEL.md 5.1).",
+            "ambiguity-table3-load-mass",
+        ),
+        (
+            "V_max of Table 2",
+            f"V_max = {vmax_printed:g} m/s gives B_max = {b_paper:.2f} Nms/rad, "
+            f"{TABLE_1['B_max'] / b_paper:.0f}× below Table 1's {TABLE_1['B_max']:g}.",
+            f"Two presets: `paper` (as printed) and `calibrated` (V_max = {vmax_fitted:.2f} m/s, fitted by `calibrate` "
+            f"to B_max = {TABLE_1['B_max']:g}).",
+            "ambiguity-vmax-fig3c",
+        ),
+        (
+            "Appendix B",
+            "The printed viscosity lacks one factor r.",
+            "The exact derivative B = −∂τ/∂ω, checked against "
+            "finite differences; B jumps at ω = 0 and both one-sided values are reported.",
+            "ambiguity-appendix-b",
+        ),
+        (
+            "Eq. (15)",
+            "Garbled ('I/I').",
+            "a_α1 = |c_ff (α* + Δα) + c_pα a_ms| I, a_α2 = |...| (1 − I), I = 1 if e < 0.",
+            "ambiguity-eq15",
+        ),
+        (
+            "The adaptation gain of (17)",
+            f"Read literally, c_S = {c_s_paper:g} has no visible effect.",
+            "One equation, two gain "
+            f"presets: `paper` ({c_s_paper:g}) and `sample-sum` ({c_s_sum:g}, the integral as a sum of 1 ms samples); "
+            f"the shipped Fig. 7 and Fig. 8 scenarios use `{SHIPPED_GAINS}`, and the report shows both.",
+            "ambiguity-adaptation-gain",
+        ),
+        (
+            "The sign of (12)",
+            "With τ_L signed as in (7), Δα = +τ_L/K* moves the reference against the load.",
+            '`offset_sign = "compliant"`: Δα = −τ_L/K*, the compliant reference bounded to the working range.',
+            "ambiguity-offset-sign",
+        ),
+        (
+            "The algebraic loop K_comp ← a_K ← e_K",
+            "Unstated.",
+            'Solved exactly at each controller sample (`algebraic_loop = "solve"`).',
+            "ambiguity-algebraic-loop",
+        ),
+        (
+            "The spindle's derivative and the controller's rate",
+            "The paper's controller ran in continuous time (Simulink).",
+            f"A sampled-data controller, {default_rate / 1e3:g} kHz by default, with de/dt = dα*/dt − ω; Fig. 8 runs "
+            f"at {rate8 / 1e3:g} kHz.",
+            "ambiguity-collision",
+        ),
+        ("Joint limits", "A working range, no mechanism.", "Hard stops, switchable.", "ambiguity-joint-limits"),
+        (
+            "Other details",
+            "Unstated: the impulse's direction in Fig. 3, the Fig. 8 reference and pulse times, start-up, "
+            "anti-windup, F_V beyond V_max.",
+            f"Impulse τ_L = {impulse.amplitude:+g} Nm (pushes down); reference {ref[0].value:g} "
+            f"{'−' if ref[0].amplitude < 0 else '+'} {abs(ref[0].amplitude):g} sin({ref[0].frequency:.4g} t) until "
+            f"{ref[1].start:g} s; pulses at {' and '.join(f'{s:g}' for s in pulses8)} s; controller states zero at "
+            "t = 0; conditional-integration anti-windup (no effect in the shipped scenarios); F_V clamped at 0.",
+            None,
+        ),
+    ]
 
 
 def _write_report(out: Path, run: _Run, claims, paper_figs, ambiguity_figs, wall, engine_check) -> list[Path]:
@@ -686,7 +730,7 @@ def _write_report(out: Path, run: _Run, claims, paper_figs, ambiguity_figs, wall
         rep.figure(path, caption)
     rep.heading("Ambiguities and misprints: the choice made and its effect")
     by_stem = {stem: (caption, out / "figures" / f"{stem}.png") for stem, _, _, caption, _ in ambiguity_figs}
-    for title, paper, choice, stem in _AMBIGUITIES:
+    for title, paper, choice, stem in _ambiguities():
         rep.heading(title, 3)
         rep.text(f"The paper: {paper} Our choice: {choice}")
         if stem is not None:

@@ -66,7 +66,7 @@ class SolverOptions(Validated):
     with steps of at most ``dt``, aligned to every switch time and sample, contacts located;
     ``engine = "reference"`` uses scipy's ``solve_ivp`` (``method``, tight ``rtol`` and
     ``atol``), restarted at every switch time (and at every controller sample). The two
-    agree to better than 1e-5 rad on the shipped scenarios (tests/test_fixed_step.py).
+    agree to better than 2e-5 rad on the shipped scenarios (tests/test_fixed_step.py).
     """
 
     engine: str = param(

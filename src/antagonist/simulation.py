@@ -9,8 +9,11 @@ Wiring (the only place plant, activations and loads meet):
 4. every recorded signal (forces, torques, K (9), B) is computed from the recorded
    states by the same kernels the engines integrate.
 
-Engines: ``"reference"``, scipy's ``solve_ivp`` (DOP853 by default) with tight
-tolerances, restarted at each switch time.
+Engines: ``"fixed"`` (the default), the compiled RK4 loop of :mod:`antagonist.fixed_step`
+(steps of at most ``solver.dt`` aligned to every switch time and sample, contact switches
+located; closed-loop runs step the controller inside the same loop); ``"reference"``,
+scipy's ``solve_ivp`` (DOP853 by default) with tight tolerances, restarted at each switch
+time and controller sample.
 """
 
 from __future__ import annotations

@@ -199,6 +199,8 @@ def sweep_from_dict(data: dict, folder: Path = Path("."), default_name: str = "s
     figure = head.get("figure")
     if figure is not None and (not isinstance(figure, str) or figure not in SWEEP_FIGURES):
         raise ValidationError("sweep.figure", f"unknown figure {figure!r}; known: {', '.join(SWEEP_FIGURES)}")
+    if figure is not None:
+        _check_figure_needs(SWEEP_FIGURES[figure], figure, mode, names, [m.name for m in metrics])
     name = head.get("name", default_name)
     if not isinstance(name, str) or not name or any(c in name for c in "/\\"):
         raise ValidationError("sweep.name", f"must be a file-name-like string, got {name!r}")
@@ -215,6 +217,20 @@ def sweep_from_dict(data: dict, folder: Path = Path("."), default_name: str = "s
         figure=figure,
         changes=changes,
     )
+
+
+def _check_figure_needs(needs, figure: str, mode: str, axes: list[str], metrics: list[str]):
+    if mode != "grid" or sorted(axes) != sorted(needs.axes):
+        raise ValidationError(
+            "sweep.figure",
+            f"figure {figure!r} needs a grid over exactly the axes {', '.join(needs.axes)}; "
+            f"this sweep has mode {mode!r} and axes {', '.join(axes)} (leave out 'figure' for the generic one)",
+        )
+    missing = [m for m in needs.metrics if m not in metrics]
+    if missing:
+        raise ValidationError(
+            "sweep.figure", f"figure {figure!r} needs the metrics {', '.join(missing)}, which this sweep lacks"
+        )
 
 
 def _window(value, key):
@@ -326,6 +342,13 @@ def _metric(i: int, item, default_window, base_scenario) -> MetricSpec:
     metric = METRICS[name]
     if metric.closed_loop_only and not isinstance(base_scenario.activation, ControllerSpec):
         raise ValidationError(key, f"{name} needs a closed-loop base scenario (one with [controller])")
+    act = base_scenario.activation
+    if metric.open_loop_only and (
+        isinstance(act, ControllerSpec) or not act.is_constant or base_scenario.alpha_star is None
+    ):
+        raise ValidationError(
+            key, f"{name} needs an open-loop base scenario with constant activations and alpha_star (a linearisation)"
+        )
     window = _window(item.get("window"), f"{key}.window") or default_window
     out = item.get("name", name)
     if not isinstance(out, str) or not out.isidentifier():
@@ -386,12 +409,19 @@ def run_task(spec: SweepSpec, index: int, points: list[dict]) -> dict:
 class _Checkpoints:
     """One JSON file per finished task, written atomically, plus a manifest naming the sweep."""
 
-    def __init__(self, folder: Path, spec: SweepSpec, resume: bool):
+    def __init__(self, folder: Path, spec: SweepSpec, resume: bool, restart: bool):
         self.folder = folder
         manifest = folder / "manifest.json"
         fingerprint = spec.fingerprint()
-        if folder.exists() and not resume:
+        if folder.exists() and restart:
             shutil.rmtree(folder)
+        if folder.exists() and not resume:
+            finished = len(list(folder.glob("task-*.json")))
+            raise ValidationError(
+                "--resume",
+                f"{folder} holds {finished} finished task(s) of an interrupted run: continue it with "
+                "--resume, or discard them with --restart",
+            )
         if folder.exists():
             try:
                 found = json.loads(manifest.read_text()).get("fingerprint")
@@ -401,7 +431,7 @@ class _Checkpoints:
                 raise ValidationError(
                     "--resume",
                     f"the checkpoints in {folder} belong to another sweep (or another "
-                    "version); run without --resume to start over",
+                    "version); discard them with --restart",
                 )
         folder.mkdir(parents=True, exist_ok=True)
         _atomic_write(
@@ -456,6 +486,7 @@ def run_sweep(
     workers: int | None = None,
     scheduler: str | None = None,
     resume: bool = False,
+    restart: bool = False,
     progress: bool = True,
     figure: bool = True,
     on_task: Callable[[int], None] | None = None,
@@ -473,6 +504,10 @@ def run_sweep(
         Address of a Dask distributed scheduler (``tcp://host:port``) to run the tasks on.
     resume : bool
         Keep the checkpoints of an interrupted run of the same sweep and run only the rest.
+    restart : bool
+        Discard the checkpoints of an interrupted run and start over. Without ``resume`` or
+        ``restart``, finding checkpoints is an error (nothing finished is thrown away silently).
+        The checkpoints are deleted once the outputs are written.
     progress : bool
         Show a progress bar (points, rate, ETA) on stderr.
     """
@@ -482,7 +517,9 @@ def run_sweep(
         out.mkdir(parents=True, exist_ok=True)
     except OSError as err:
         raise ValidationError("--out", f"cannot create the output directory ({err})") from None
-    checkpoints = _Checkpoints(out / f"{spec.name}.checkpoints", spec, resume)
+    if resume and restart:
+        raise ValidationError("--restart", "cannot be combined with --resume")
+    checkpoints = _Checkpoints(out / f"{spec.name}.checkpoints", spec, resume, restart)
     tasks = spec.tasks()
     done = checkpoints.done()
     todo = [k for k in range(len(tasks)) if k not in done]
@@ -500,6 +537,7 @@ def run_sweep(
         bar.close()
     dataset = assemble(spec, [checkpoints.load(k) for k in range(len(tasks))])
     files = write_outputs(spec, dataset, out, figure=figure)
+    shutil.rmtree(checkpoints.folder, ignore_errors=True)  # the dataset now holds every point
     failed = int(np.count_nonzero(dataset["error"].values.astype(str) != ""))
     return SweepOutcome(dataset, files, _time.perf_counter() - started, len(todo), len(done), failed)
 
@@ -605,7 +643,7 @@ def write_outputs(spec: SweepSpec, ds, out: Path, *, figure: bool = True) -> lis
     if figure:
         from .plotting import save_figure
 
-        draw = SWEEP_FIGURES.get(spec.figure, plot_sweep)
+        draw = SWEEP_FIGURES[spec.figure].draw if spec.figure else plot_sweep
         fig = draw(ds, spec)
         files += save_figure(fig, out / spec.name, formats=("png",))
     return files

@@ -1,13 +1,26 @@
 """Figures of the built-in sweep analyses (``figure = "..."`` in a sweep file).
 
-Each takes the sweep's Dataset and spec and draws; none computes physics.
+Each takes the sweep's Dataset and spec and draws; none computes physics. Each declares
+the axes and metrics it reads, and :func:`antagonist.sweep.sweep_from_dict` checks a sweep
+file against them, so a mismatch is an error when the file is read, not after the run.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import NamedTuple
+
 from .plotting import ALPHA_LABEL, K_LABEL, add_caption, pyplot
 
-__all__ = ["SWEEP_FIGURES"]
+__all__ = ["SWEEP_FIGURES", "SweepFigure"]
+
+
+class SweepFigure(NamedTuple):
+    """A built-in sweep figure and what it needs: a grid over exactly ``axes``, and ``metrics``."""
+
+    draw: Callable
+    axes: tuple[str, ...]
+    metrics: tuple[str, ...]
 
 
 def _caption(fig, ds, note: str = ""):
@@ -29,9 +42,11 @@ def adaptive_frequency(ds, spec):
         axes[0].semilogx(freq, sel["peak_k_star"], "o-", ms=3, label=f"{amp:g} Nm")
         axes[1].semilogx(freq, sel["mean_k_star"], "o-", ms=3, label=f"{amp:g} Nm")
         axes[2].semilogx(freq, sel["rms_error_under_load"], "o-", ms=3, label=f"{amp:g} Nm")
-    k_cns = 3.0
-    for ax in axes[:2]:
-        ax.axhline(k_cns, color="0.5", ls=":", lw=0.8)
+    k_cns = spec.base.get("controller", {}).get("stiffness")
+    constant = isinstance(k_cns, int | float) and not isinstance(k_cns, bool)
+    if constant:
+        for ax in axes[:2]:
+            ax.axhline(k_cns, color="0.5", ls=":", lw=0.8)
     axes[0].set_ylabel("peak K* under the load\n" + K_LABEL)
     axes[1].set_ylabel("mean K* under the load\n" + K_LABEL)
     axes[2].set_ylabel("RMS error under the load\n[rad]")
@@ -43,7 +58,11 @@ def adaptive_frequency(ds, spec):
     axes[0].legend(title="load amplitude", fontsize=7)
     for ax in axes:
         ax.grid(alpha=0.3, which="both")
-    fig.suptitle("Adaptive stiffness against the frequency of a sinusoidal load (K*_CNS = 3 Nm/rad)", fontsize=10)
+    fig.suptitle(
+        "Adaptive stiffness against the frequency of a sinusoidal load"
+        + (f" (K*_CNS = {k_cns:g} Nm/rad, dotted)" if constant else ""),
+        fontsize=10,
+    )
     _caption(fig, ds)
     return fig
 
@@ -93,4 +112,22 @@ def stiffness_range(ds, spec):
     return fig
 
 
-SWEEP_FIGURES = {"adaptive-frequency": adaptive_frequency, "damping": damping, "stiffness-range": stiffness_range}
+SWEEP_FIGURES = {
+    "adaptive-frequency": SweepFigure(
+        adaptive_frequency, ("frequency", "amplitude"), ("peak_k_star", "mean_k_star", "rms_error_under_load")
+    ),
+    "damping": SweepFigure(
+        damping,
+        ("a1", "params"),
+        (
+            "damping_ratio_linear",
+            "damping_ratio_simulated",
+            "natural_frequency_linear",
+            "settling_time",
+            "settling_after_impulse",
+        ),
+    ),
+    "stiffness-range": SweepFigure(
+        stiffness_range, ("alpha_star", "load_force"), ("k_min_reachable", "k_max_reachable")
+    ),
+}
