@@ -470,9 +470,10 @@ def _ambiguity_figures(run: _Run, figdir: Path) -> list[tuple]:
 
     # Adaptation gain: literal against sample-sum.
     fig, ax = plt.subplots(figsize=(7.5, 3.6), constrained_layout=True)
-    data = {}
+    data, k_s_max = {}, {}
     for gains, c in (("paper", "tab:red"), (SHIPPED_GAINS, "k")):
         r8 = run.closed("fig8", "calibrated", gains)
+        k_s_max[gains] = float(r8.k_star_s.max())
         ax.plot(
             r8.time,
             r8.k_star,
@@ -491,8 +492,9 @@ def _ambiguity_figures(run: _Run, figdir: Path) -> list[tuple]:
             "ambiguity-adaptation-gain",
             fig,
             data,
-            "Read literally, c_S = 0.25 raises K* by less than 0.1 Nm/rad "
-            "anywhere in Fig. 8; with the window integral as a plain sum of 1 ms samples (c_S × 1000) K* rises "
+            f"Read literally, c_S = {GAIN_PRESETS['paper'].c_s:g} raises K* by at most {k_s_max['paper']:.2g} "
+            "Nm/rad anywhere in Fig. 8; with the window integral as a plain sum of 1 ms samples "
+            f"(c_S = {GAIN_PRESETS[SHIPPED_GAINS].c_s:g}) K* rises by up to {k_s_max[SHIPPED_GAINS]:.3g} Nm/rad "
             "at the collision, the 40 rad/s load and the pulses, as the paper describes.",
             "adaptation gain",
         )
@@ -505,7 +507,7 @@ def _ambiguity_figures(run: _Run, figdir: Path) -> list[tuple]:
         r7 = run.closed("fig7", "calibrated", offset_sign=sign)
         ax.plot(r7.time, r7.alpha, color=c, lw=1.0, label=f"Δα = {'−' if sign == 'compliant' else '+'}τ_L/K* ({sign})")
         data["time"], data[f"alpha_{sign}"] = r7.time, r7.alpha
-    ax.axhline(-0.3, color="tab:blue", ls="--", lw=0.8, label="α*")
+    ax.axhline(r7.scenario.activation.position(0.0), color="tab:blue", ls="--", lw=0.8, label="α*")
     ax.set_xlabel(TIME_LABEL)
     ax.set_ylabel(ALPHA_LABEL)
     ax.legend(fontsize=7)
