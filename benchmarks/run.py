@@ -40,9 +40,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import peers
 
 import antagonist as ag
-from antagonist.batch import simulate_batch
-from antagonist.scenario import read_scenario_file, scenario_from_dict, with_changes
-from antagonist.simulation import prepare_fixed_run, run_prepared
+from antagonist.engine.batch import simulate_batch
+from antagonist.engine.simulate import prepare_fixed_run, run_prepared
+from antagonist.scenario.core import read_scenario_file, scenario_from_dict, with_changes
 
 TIGHT = ag.SolverOptions(engine="reference", rtol=1e-12, atol=1e-12)
 ROWS: list[dict] = []

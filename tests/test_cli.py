@@ -88,7 +88,7 @@ def test_bad_arguments_exit_2_with_one_line(capsys, argv, fragment):
 
 def test_console_script_exit_status_and_no_traceback():
     proc = subprocess.run(
-        [sys.executable, "-m", "antagonist.cli", "stiffness", "--alpha", "0", "--a1", "2", "--a2", "0"],
+        [sys.executable, "-m", "antagonist", "stiffness", "--alpha", "0", "--a1", "2", "--a2", "0"],
         capture_output=True,
         text=True,
     )

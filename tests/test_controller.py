@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import antagonist as ag
-from antagonist import controller as ctl
-from antagonist.figures import closed_loop_scenario
+from antagonist.control import controller as ctl
+from antagonist.viz.figures import closed_loop_scenario
 
 FIXED = ag.SolverOptions(engine="fixed")
 GAINS = ("sample-sum", "paper")
@@ -171,7 +171,7 @@ def test_literal_gain_shows_its_size(fig8, capsys):
     res = fig8["paper"]
     assert 0 < res.k_star_s.max() < 0.1  # MODEL.md 5.3: about 0.1 Nm/rad in Fig. 8
     assert f"K*_S up to {res.k_star_s.max():.4g} Nm/rad" in res.summary().text()
-    from antagonist.figures import figure_8
+    from antagonist.viz.figures import figure_8
 
     fig, _ = figure_8(gains="paper", result=res)
     texts = [t.get_text() for ax in fig.axes for t in ax.texts]

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 import antagonist as ag
-from antagonist import figures
-from antagonist.plotting import save_figure
+from antagonist.viz import figures
+from antagonist.viz.plotting import save_figure
 
 
 def check_png(path):
@@ -56,7 +56,7 @@ def test_figure_3(tmp_path):
 
 
 def test_phase_portrait_field_matches_dynamics(paper):
-    pp = ag.phase.phase_portrait(paper, 0.5, 0.6, load_torque=-5.25, load_mass=3.0, n=(5, 4))
+    pp = ag.analysis.phase.phase_portrait(paper, 0.5, 0.6, load_torque=-5.25, load_mass=3.0, n=(5, 4))
     assert pp.d_omega.shape == (4, 5)
     j, i = 2, 3
     expected = ag.angular_acceleration(paper, pp.alpha[i], pp.omega[j], 0.5, 0.6, -5.25, 3.0)

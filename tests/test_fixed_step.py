@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import antagonist as ag
-from antagonist.batch import simulate_batch
-from antagonist.scenario import read_scenario_file, scenario_from_dict, with_changes
+from antagonist.engine.batch import simulate_batch
+from antagonist.scenario.core import read_scenario_file, scenario_from_dict, with_changes
 
 REFERENCE = ag.SolverOptions(engine="reference")
 FIXED = ag.SolverOptions(engine="fixed")
@@ -119,9 +119,9 @@ def test_batch_needs_one_time_axis(fig7_variants):
     ],
 )
 def test_batch_rejects_bad_arguments_before_running(fig7_variants, kwargs, message, monkeypatch):
-    import antagonist.batch
+    import antagonist.engine.batch
 
-    monkeypatch.setattr(antagonist.batch, "_run_chunk", lambda chunk: pytest.fail("ran before checking"))
+    monkeypatch.setattr(antagonist.engine.batch, "_run_chunk", lambda chunk: pytest.fail("ran before checking"))
     with pytest.raises(ag.ValidationError, match=message):
         simulate_batch(fig7_variants[:1], **kwargs)
 
@@ -137,7 +137,7 @@ def test_compiled_code_is_cached_on_disk():
     # A second process loads the fixed-step kernel from the cache instead of compiling it.
     code = textwrap.dedent("""
         import antagonist as ag
-        from antagonist.fixed_step import run_fixed_step_kernel
+        from antagonist.engine.fixed_step import run_fixed_step_kernel
         ag.simulate(ag.load_scenario(ag.bundled_scenario("fig3-high")))
         stats = run_fixed_step_kernel.stats
         print(sum(stats.cache_hits.values()), sum(stats.cache_misses.values()))

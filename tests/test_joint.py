@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import antagonist as ag
-from antagonist.paper import TABLE_1
+from antagonist.model.paper import TABLE_1
 
 
 def test_torque_by_hand(paper):

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import antagonist as ag
-from antagonist.paper import TABLE_2
+from antagonist.model.paper import TABLE_2
 
 M1 = TABLE_2["M1"]
 VM, NN, KV = M1["v_max"], M1["n_n"], M1["k_v"]

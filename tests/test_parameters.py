@@ -5,7 +5,7 @@ import math
 import pytest
 
 import antagonist as ag
-from antagonist.paper import TABLE_2
+from antagonist.model.paper import TABLE_2
 
 
 def muscle(**changes):

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import antagonist as ag
-from antagonist.paper import TABLE_3
+from antagonist.model.paper import TABLE_3
 
 LOAD = {"load_force": TABLE_3["load_force"], "load_mass": TABLE_3["load_mass"]}
 

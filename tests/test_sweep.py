@@ -11,7 +11,7 @@ import xarray as xr
 
 import antagonist as ag
 from antagonist.cli import main
-from antagonist.sweep import load_sweep, run_sweep
+from antagonist.experiments.sweep import load_sweep, run_sweep
 
 SMALL = """
 [sweep]
@@ -61,7 +61,7 @@ def test_dataset_layout(reference_dataset):
     assert all(e == "" for e in ds["error"].values.ravel())
     # A point's metric equals the same run done directly.
     sc = ag.load_scenario(ag.bundled_scenario("fig7"))
-    from antagonist.scenario import read_scenario_file, scenario_from_dict, with_changes
+    from antagonist.scenario.core import read_scenario_file, scenario_from_dict, with_changes
 
     base = read_scenario_file(ag.bundled_scenario("fig7"))
     sc = scenario_from_dict(
@@ -98,7 +98,7 @@ def test_resume_after_a_killed_process_gives_the_same_dataset(tmp_path, referenc
     out = tmp_path / "out"
     code = (
         "import os, signal, sys\n"
-        "from antagonist.sweep import load_sweep, run_sweep\n"
+        "from antagonist.experiments.sweep import load_sweep, run_sweep\n"
         "spec = load_sweep(sys.argv[1])\n"
         "run_sweep(spec, sys.argv[2], workers=1, progress=False,\n"
         "          on_task=lambda k: os.kill(os.getpid(), signal.SIGKILL))\n"
@@ -127,12 +127,12 @@ def test_resume_after_ctrl_c_gives_the_same_dataset(tmp_path, reference_dataset)
 
 
 def test_ctrl_c_on_the_command_line(tmp_path, capsys, monkeypatch):
-    import antagonist.sweep
+    import antagonist.experiments.sweep
 
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(antagonist.sweep, "run_sweep", interrupted)
+    monkeypatch.setattr(antagonist.experiments.sweep, "run_sweep", interrupted)
     assert main(["sweep", str(write(tmp_path, SMALL.replace("{stiffness}", "[4.0]"))), "--out", str(tmp_path)]) == 130
     assert "continue with --resume" in capsys.readouterr().err
 

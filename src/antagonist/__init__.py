@@ -13,14 +13,23 @@ Quick start::
     16.21
 """
 
-from ._version import __version__
-from .activation import ActivationSchedule
-from .bundled import bundled_scenario, bundled_scenarios
-from .calibration import METRICS, CalibrationResult, calibrate, max_stiffness, max_viscosity
-from .constants import MuscleConstants, PlantConstants
-from .equilibrium import Equilibrium, StiffnessRange, solve_coactivation, solve_equilibrium, stiffness_range
-from .errors import AntagonistError, SimulationError, ValidationError
-from .joint import (
+from antagonist._version import __version__
+from antagonist.analysis.calibration import METRICS, CalibrationResult, calibrate, max_stiffness, max_viscosity
+from antagonist.analysis.stability import Linearization, linearize
+from antagonist.engine.results import RunSummary, SimulationResult
+from antagonist.engine.simulate import simulate
+from antagonist.errors import AntagonistError, SimulationError, ValidationError
+from antagonist.inputs.loads import LoadMass, Obstacle, SineTorque, TipForce, TorquePulses, TorqueStep
+from antagonist.inputs.schedule import ActivationSchedule
+from antagonist.model.constants import MuscleConstants, PlantConstants
+from antagonist.model.equilibrium import (
+    Equilibrium,
+    StiffnessRange,
+    solve_coactivation,
+    solve_equilibrium,
+    stiffness_range,
+)
+from antagonist.model.joint import (
     angular_acceleration,
     gravity_torque,
     joint_stiffness,
@@ -30,8 +39,7 @@ from .joint import (
     net_torque,
     potential_energy,
 )
-from .loads import LoadMass, Obstacle, SineTorque, TipForce, TorquePulses, TorqueStep
-from .muscle import (
+from antagonist.model.muscle import (
     force_length_active,
     force_length_active_slope,
     force_length_passive,
@@ -39,12 +47,10 @@ from .muscle import (
     force_velocity,
     force_velocity_slope,
 )
-from .parameters import JointParams, LimitParams, MuscleParams, PlantParams, replace_path
-from .presets import PRESETS, preset
-from .results import RunSummary, SimulationResult
-from .scenario import InitialState, OutputOptions, Scenario, SolverOptions, load_scenario
-from .simulation import simulate
-from .stability import Linearization, linearize
+from antagonist.model.parameters import JointParams, LimitParams, MuscleParams, PlantParams, replace_path
+from antagonist.model.presets import PRESETS, preset
+from antagonist.scenario.bundled import bundled_scenario, bundled_scenarios
+from antagonist.scenario.core import InitialState, OutputOptions, Scenario, SolverOptions, load_scenario
 
 __all__ = [
     "METRICS",

@@ -4,7 +4,7 @@ Every equation of the model is written once, as a plain Python function of scala
 compiled with :func:`kernel` (``numba.njit``). Kernels call each other and are called from
 compiled loops: the fast fixed-step engine, the batch runner, and the vectorised
 evaluators behind the public numpy API. Structured parameters arrive as NamedTuples of
-floats (see :mod:`antagonist.constants`), which numba passes by value at no cost.
+floats (see :mod:`antagonist.model.constants`), which numba passes by value at no cost.
 :func:`elementwise` turns a kernel of scalar floats into a function of scalars or
 broadcast arrays for the Python API.
 

@@ -14,7 +14,7 @@ import typing
 
 import numpy as np
 
-from .errors import ValidationError
+from antagonist.errors import ValidationError
 
 __all__ = ["Bounds", "Validated", "check_activation", "check_array", "check_number", "param"]
 

@@ -1,0 +1,3 @@
+from antagonist.cli.main import main
+
+__all__ = ["main"]

@@ -1,0 +1,87 @@
+"""Open-loop activations: constant, or scheduled over time.
+
+An :class:`ActivationSchedule` gives (a1, a2) at knot times; between knots the values are
+held (``interpolation = "step"``, the knots are switch times) or interpolated linearly
+(``"linear"``); before the first knot the first values hold, after the last knot the
+last. The kernel :func:`activation_kernel` evaluates it for both engines.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from antagonist._jit import array_kernel
+from antagonist.errors import ValidationError
+from antagonist.validation import UNIT_INTERVAL, Bounds, Validated, param
+
+__all__ = ["ActivationSchedule", "activation_kernel"]
+
+
+@dataclass(frozen=True)
+class ActivationSchedule(Validated):
+    """Activations of the extensor (a1) and flexor (a2) over time.
+
+    Parameters
+    ----------
+    times : sequence of float
+        Knot times [s], strictly increasing, the first >= 0.
+    a1, a2 : sequence of float
+        Activations in [0, 1] at each knot.
+    interpolation : {"step", "linear"}
+        Hold each value until the next knot, or interpolate linearly.
+
+    Use :meth:`constant` for fixed activations.
+    """
+
+    times: tuple[float, ...] = param(unit="s", doc="knot times", bounds=Bounds(ge=0.0))
+    a1: tuple[float, ...] = param(doc="extensor activation at each knot", bounds=UNIT_INTERVAL)
+    a2: tuple[float, ...] = param(doc="flexor activation at each knot", bounds=UNIT_INTERVAL)
+    interpolation: str = param("step", doc="between knots: hold ('step') or 'linear'", choices=("step", "linear"))
+
+    @classmethod
+    def constant(cls, a1: float, a2: float) -> ActivationSchedule:
+        """Activations fixed for the whole run."""
+        return cls(times=(0.0,), a1=(a1,), a2=(a2,))
+
+    def _check(self):
+        n = len(self.times)
+        if n == 0:
+            raise ValidationError("ActivationSchedule.times", "must list at least one time")
+        for name in ("a1", "a2"):
+            if len(getattr(self, name)) != n:
+                raise ValidationError(
+                    f"ActivationSchedule.{name}", f"must have one value per time ({n}), got {len(getattr(self, name))}"
+                )
+        if any(b <= a for a, b in zip(self.times, self.times[1:], strict=False)):
+            raise ValidationError("ActivationSchedule.times", f"must be strictly increasing, got {list(self.times)}")
+
+    @property
+    def is_constant(self) -> bool:
+        return len(self.times) == 1
+
+    def table(self) -> np.ndarray:
+        """Kernel table, shape (n, 3): time, a1, a2."""
+        return np.column_stack([self.times, self.a1, self.a2]).astype(float)
+
+    def switch_times(self) -> list[float]:
+        return list(self.times[1:]) if len(self.times) > 1 else []
+
+    @property
+    def linear(self) -> bool:
+        return self.interpolation == "linear"
+
+
+@array_kernel
+def activation_kernel(t, t_window, table, linear):
+    """(a1, a2) of a schedule table at time ``t``; ``t_window`` picks the interval (see loads)."""
+    n = table.shape[0]
+    i = 0
+    while i + 1 < n and table[i + 1, 0] <= t_window:
+        i += 1
+    if (not linear) | (i + 1 >= n) | (t_window < table[0, 0]):
+        return table[i, 1], table[i, 2]
+    t0, t1 = table[i, 0], table[i + 1, 0]
+    w = (t - t0) / (t1 - t0)
+    return table[i, 1] + w * (table[i + 1, 1] - table[i, 1]), table[i, 2] + w * (table[i + 1, 2] - table[i, 2])

@@ -1,0 +1,329 @@
+"""The paper's figures, made from the library's own functions.
+
+Each ``figure_*`` function computes its data with the physics and simulation API, draws
+with :mod:`antagonist.viz.plotting`, and returns ``(figure, data)`` where ``data`` is a dict of
+equal-length columns (written as CSV beside the figure by the reproduction). Every
+figure carries a caption line naming the parameter set and the conventions used.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from antagonist.analysis.phase import scenario_phase_portrait
+from antagonist.engine.simulate import simulate
+from antagonist.inputs.loads import constant_tip_force
+from antagonist.model.joint import joint_stiffness, muscle_forces
+from antagonist.scenario.bundled import bundled_scenario
+from antagonist.scenario.core import load_scenario
+from antagonist.viz.plotting import (
+    ALPHA_LABEL,
+    K_LABEL,
+    TIME_LABEL,
+    add_caption,
+    plot_activations,
+    plot_load,
+    plot_phase_portrait,
+    plot_position,
+    plot_stiffness,
+    pyplot,
+    shade_phases,
+)
+
+__all__ = [
+    "FIG3_CASES",
+    "closed_loop_scenario",
+    "fig3_scenario",
+    "figure_2a",
+    "figure_2b",
+    "figure_3",
+    "figure_7a",
+    "figure_7b",
+    "figure_8",
+    "plant_caption",
+]
+
+#: Fig. 3 panel letter -> activation case of Table 3.
+FIG3_CASES = {"a": "low", "b": "medium", "c": "high"}
+
+CONVENTIONS = "α = 0 horizontal, α > 0 flexion; τ_L > 0 pushes the lever down."
+
+
+def plant_caption(plant, label: str) -> str:
+    v = plant.extensor.v_max
+    stops = "on" if plant.joint.limits.enabled else "off"
+    gravity = "on" if plant.joint.gravity else "off"
+    return f"Parameters: {label} (V_max = {v:.4g} m/s); gravity {gravity}; joint stops {stops}."
+
+
+def _break_jumps(x, y, tol):
+    """Insert NaN where y jumps by more than ``tol`` so a line plot shows the discontinuity."""
+    jump = np.flatnonzero(np.abs(np.diff(y)) > tol)
+    return np.insert(x, jump + 1, np.nan), np.insert(y, jump + 1, np.nan)
+
+
+def figure_2a(plant, label: str = "paper"):
+    """Fig. 2a: normalised muscle forces over the joint angle at a1 = a2 = 1, ω = 0.
+
+    M1 (black) and M2 (grey) are both plotted against α; M2's curve is the mirror image
+    of its force-length curve because ΔL_2 = L_off,2 − r α (eq. 1). Dashed verticals at
+    α_min, 0 and α_max mark the contributions at three joint positions.
+    """
+    plt = pyplot()
+    alpha = np.linspace(-np.pi / 2, np.pi / 2, 1201)
+    f1, f2 = muscle_forces(plant, alpha, 0.0, 1.0, 1.0)
+    f1p, f2p = muscle_forces(plant, alpha, 0.0, 0.0, 0.0)
+    n1, n2 = f1 / plant.extensor.f_max, f2 / plant.flexor.f_max
+    fig, ax = plt.subplots(figsize=(6.5, 4.2), constrained_layout=True)
+    ax.plot(alpha, n1, color="k", lw=1.6, label="M1 (extensor), a1 = 1")
+    ax.plot(alpha, n2, color="0.55", lw=1.6, label="M2 (flexor), a2 = 1")
+    ax.plot(alpha, f1p / plant.extensor.f_max, color="k", lw=0.8, ls=":", label="M1 passive part")
+    ax.plot(alpha, f2p / plant.flexor.f_max, color="0.55", lw=0.8, ls=":", label="M2 passive part")
+    j = plant.joint
+    ax.axvspan(j.alpha_min, j.alpha_max, color="tab:blue", alpha=0.06, label="working range")
+    for x in (j.alpha_min, 0.0, j.alpha_max):
+        ax.axvline(x, color="0.3", ls="--", lw=0.8)
+        for y, c in ((np.interp(x, alpha, n1), "k"), (np.interp(x, alpha, n2), "0.55")):
+            ax.plot(x, y, "o", color=c, ms=4)
+    ax.set_xlabel(ALPHA_LABEL)
+    ax.set_ylabel("normalised muscle force F / F_max [-]")
+    ax.set_xlim(alpha[0], alpha[-1])
+    ax.set_ylim(0, max(1.15, float(np.nanmax([n1, n2])) * 1.05))
+    ax.legend(fontsize=7, loc="upper left")
+    ax.set_title("Fig. 2a: muscle forces at full activation, ω = 0", fontsize=10)
+    ax.grid(alpha=0.3)
+    add_caption(fig, plant_caption(plant, label) + " " + CONVENTIONS)
+    data = {"alpha": alpha, "force_extensor_normalised": n1, "force_flexor_normalised": n2}
+    return fig, data
+
+
+FIG2B_LEVELS = (0.2, 0.4, 0.6, 0.8, 1.0)
+
+
+def figure_2b(plant, label: str = "paper"):
+    """Fig. 2b: stiffness K (9) over α for co-activation a1 = a2 in 0.2 ... 1.0, ω = 0.
+
+    The range runs to 1.0 rad to show the jump near 0.83 rad where M2 leaves its active
+    force-length curve; maximal co-activation is black.
+    """
+    plt = pyplot()
+    j = plant.joint
+    alpha = np.linspace(j.alpha_min, 1.0, 2001)
+    fig, ax = plt.subplots(figsize=(6.5, 4.2), constrained_layout=True)
+    data = {"alpha": alpha}
+    for level in FIG2B_LEVELS:
+        k = joint_stiffness(plant, alpha, 0.0, level, level)
+        data[f"stiffness_a{level:g}"] = k
+        x, y = _break_jumps(alpha, k, tol=1.0)
+        grey = "k" if level == 1.0 else str(0.75 - 0.6 * level)
+        ax.plot(x, y, color=grey, lw=1.8 if level == 1.0 else 1.1, label=f"a1 = a2 = {level:g}")
+    ax.axvspan(j.alpha_min, j.alpha_max, color="tab:blue", alpha=0.06, label="working range")
+    ax.set_xlabel(ALPHA_LABEL)
+    ax.set_ylabel(K_LABEL)
+    ax.set_xlim(alpha[0], alpha[-1])
+    ax.legend(fontsize=7, loc="upper left")
+    ax.set_title("Fig. 2b: joint stiffness under co-activation, ω = 0", fontsize=10)
+    ax.grid(alpha=0.3)
+    add_caption(fig, plant_caption(plant, label) + " " + CONVENTIONS)
+    return fig, data
+
+
+def fig3_scenario(case: str, params: str = "calibrated"):
+    """The shipped scenario of Fig. 3 for ``case`` ('low', 'medium' or 'high')."""
+    return load_scenario(bundled_scenario(f"fig3-{case}"), params=params)
+
+
+def figure_3(case: str, params: str = "calibrated", result=None):
+    """Fig. 3a/b/c: α(t) and K(t) (top) and the phase portrait with the trajectory (bottom).
+
+    Parameters
+    ----------
+    case : {'low', 'medium', 'high'}
+    params : str
+        Parameter preset.
+    result : SimulationResult, optional
+        A run of the case's scenario to draw (simulated if not given).
+    """
+    plt = pyplot()
+    scenario = fig3_scenario(case, params) if result is None else result.scenario
+    res = simulate(scenario) if result is None else result
+    letter = next(k for k, v in FIG3_CASES.items() if v == case)
+    lo = min(scenario.plant.joint.alpha_min, float(res.alpha.min())) - 0.1
+    hi = max(scenario.plant.joint.alpha_max, float(res.alpha.max())) + 0.1
+    w = max(8.0, float(np.abs(res.omega).max()) * 1.1)
+    portrait = scenario_phase_portrait(scenario, alpha_range=(lo, hi), omega_range=(-w, w), n=(29, 29))
+
+    fig, (ax_t, ax_p) = plt.subplots(
+        2, 1, figsize=(6.2, 7.6), constrained_layout=True, gridspec_kw={"height_ratios": [1, 1.3]}
+    )
+    ax_t.plot(res.time, res.alpha, color="k", lw=1.2, label="α")
+    ax_t.axhline(scenario.alpha_star, color="tab:blue", ls="--", lw=0.9, label=f"α* = {scenario.alpha_star:g} rad")
+    ax_t.set_xlabel(TIME_LABEL)
+    ax_t.set_ylabel(ALPHA_LABEL)
+    ax_k = ax_t.twinx()
+    ax_k.plot(res.time, res.stiffness, color="tab:green", lw=1.0, label="K (9)")
+    ax_k.set_ylabel(K_LABEL, color="tab:green")
+    ax_k.tick_params(axis="y", colors="tab:green")
+    for t in res.info["switch_times"]:
+        ax_t.axvline(t, color="tab:orange", lw=0.8, ls=":")
+    lines = ax_t.get_lines()[:2] + ax_k.get_lines()
+    ax_t.legend(lines, [ln.get_label() for ln in lines], fontsize=7, loc="upper right")
+    ax_t.grid(alpha=0.3)
+    a1, a2 = scenario.activation.a1[0], scenario.activation.a2[0]
+    ax_t.set_title(f"Fig. 3{letter}: {case} co-activation, a1 = {a1:.3g}, a2 = {a2:.3f}", fontsize=10)
+    plot_phase_portrait(
+        portrait,
+        ax_p,
+        trajectories=[res],
+        working_range=(scenario.plant.joint.alpha_min, scenario.plant.joint.alpha_max),
+    )
+    start = scenario.initial
+    ax_p.set_title(
+        f"vector field (constant loads) and trajectory from ({start.alpha:g} rad, {start.omega:g} rad/s)", fontsize=9
+    )
+    force = constant_tip_force(scenario.loads, scenario.plant.joint.length)
+    pulses = [ld for ld in scenario.loads if ld.type_name == "torque_pulses"]
+    impulse = "".join(
+        f" impulse τ_L = {p.amplitude:g} Nm for {p.duration * 1e3:g} ms at t = "
+        + ", ".join(f"{s:g}" for s in p.starts)
+        + " s (dotted);"
+        for p in pulses
+    )
+    add_caption(
+        fig,
+        plant_caption(scenario.plant, scenario.params_label)
+        + f" α* = {scenario.alpha_star:g} rad, F_L = {force:g} N, M_L = {scenario.load_mass:g} kg;"
+        + impulse
+        + " "
+        + CONVENTIONS,
+    )
+    data = {"time": res.time, "alpha": res.alpha, "omega": res.omega, "stiffness": res.stiffness}
+    return fig, data
+
+
+def closed_loop_scenario(name: str, params: str = "calibrated", gains: str = "sample-sum"):
+    """The shipped scenario ``fig7`` or ``fig8`` with the given plant and gain presets."""
+    return load_scenario(bundled_scenario(name), params=params, gains=gains)
+
+
+def _controller_caption(scenario) -> str:
+    spec = scenario.activation
+    o = spec.options
+    return (
+        plant_caption(scenario.plant, scenario.params_label)
+        + f" Gains: {spec.gains_label} (c_S = {spec.gains.c_s:g}); controller sampled at {o.sample_rate:g} Hz;"
+        f" Δα = {'−' if o.offset_sign == 'compliant' else '+'}τ_L/K*"
+        f"{', bounded to the working range' if o.bound_reference else ''}. " + CONVENTIONS
+    )
+
+
+def _control_data(res) -> dict:
+    names = (
+        "alpha",
+        "reference",
+        "compliant_reference",
+        "error",
+        "k_star",
+        "k_star_s",
+        "k_comp",
+        "a_alpha1",
+        "a_alpha2",
+        "a_k",
+        "a1",
+        "a2",
+        "load_torque",
+    )
+    return {"time": res.time, **{n: res[n] for n in names}}
+
+
+def figure_7a(params: str = "calibrated", gains: str = "sample-sum", result=None):
+    """Fig. 7a: α with its references, K* and K_comp, and the sinusoidal load."""
+    plt = pyplot()
+    res = simulate(closed_loop_scenario("fig7", params, gains)) if result is None else result
+    fig, axes = plt.subplots(
+        3, 1, sharex=True, figsize=(7.5, 7.0), constrained_layout=True, gridspec_kw={"height_ratios": [1.3, 1.1, 0.7]}
+    )
+    plot_position(res, axes[0])
+    plot_stiffness(res, axes[1])
+    plot_load(res, axes[2])
+    axes[2].set_xlabel(TIME_LABEL)
+    axes[0].set_title(
+        "Fig. 7a: position/stiffness control under a 2 Nm, 4 rad/s load (K*_CNS: 5 -> 10 Nm/rad at t = 3 s)", fontsize=9
+    )
+    add_caption(fig, _controller_caption(res.scenario))
+    return fig, _control_data(res)
+
+
+def figure_7b(params: str = "calibrated", gains: str = "sample-sum", result=None):
+    """Fig. 7b: the position activations a_α1, a_α2 (one muscle at a time) and the co-activation a_K."""
+    plt = pyplot()
+    res = simulate(closed_loop_scenario("fig7", params, gains)) if result is None else result
+    fig, ax = plt.subplots(figsize=(7.5, 3.6), constrained_layout=True)
+    plot_activations(res, ax, totals=True)
+    ax.set_xlabel(TIME_LABEL)
+    ax.set_title("Fig. 7b: reciprocal activation (a_α,1 or a_α,2) and co-activation a_K", fontsize=9)
+    add_caption(fig, _controller_caption(res.scenario))
+    return fig, _control_data(res)
+
+
+def fig8_phases(scenario) -> dict:
+    """The perturbation windows of a Fig. 8 scenario, read from its loads.
+
+    Returns ``{"collision": (start, stop, angle), "sine": [(start, stop, frequency), ...]
+    (slowest first), "pulses": (start, ...)}``; a kind the scenario lacks is missing.
+    """
+    out: dict = {}
+    sines = []
+    for ld in scenario.loads:
+        stop = scenario.duration if getattr(ld, "stop", None) is None else ld.stop
+        if ld.type_name == "obstacle":
+            out["collision"] = (ld.start, stop, ld.angle)
+        elif ld.type_name == "sine_torque":
+            sines.append((ld.start, stop, ld.frequency))
+        elif ld.type_name == "torque_pulses":
+            out["pulses"] = tuple(ld.starts)
+    if sines:
+        out["sine"] = sorted(sines, key=lambda s: s[2])
+    return out
+
+
+def _fig8_shading(scenario) -> list[tuple[float, float, str]]:
+    phases = fig8_phases(scenario)
+    shading = []
+    if "collision" in phases:
+        shading.append((*phases["collision"][:2], "collision"))
+    shading += [(a, b, f"{f:g} rad/s load") for a, b, f in phases.get("sine", [])]
+    if "pulses" in phases:
+        shading.append((max(0.0, min(phases["pulses"]) - 1.0), scenario.duration, "pulses"))
+    return shading
+
+
+def figure_8(params: str = "calibrated", gains: str = "sample-sum", result=None):
+    """Fig. 8: the Fig. 7 panels over 20 s, with the perturbation phases shaded."""
+    plt = pyplot()
+    res = simulate(closed_loop_scenario("fig8", params, gains)) if result is None else result
+    fig, axes = plt.subplots(
+        4,
+        1,
+        sharex=True,
+        figsize=(8.5, 9.0),
+        constrained_layout=True,
+        gridspec_kw={"height_ratios": [1.3, 1.1, 0.7, 1.0]},
+    )
+    plot_position(res, axes[0])
+    collision = fig8_phases(res.scenario).get("collision")
+    if collision is not None:
+        axes[0].axhline(collision[2], color="tab:brown", lw=0.7, ls="-.")
+    plot_stiffness(res, axes[1])
+    plot_load(res, axes[2])
+    plot_activations(res, axes[3])
+    axes[3].set_xlabel(TIME_LABEL)
+    shade_phases(axes, _fig8_shading(res.scenario))
+    fig.suptitle("Fig. 8: position control and compliance adaptation under different perturbations", fontsize=10)
+    obstacle = (
+        f" Obstacle at {collision[2]:g} rad (dash-dot) from {collision[0]:g} to {collision[1]:g} s."
+        if collision is not None
+        else ""
+    )
+    add_caption(fig, _controller_caption(res.scenario) + obstacle)
+    return fig, _control_data(res)

@@ -1,0 +1,240 @@
+"""Drawing functions: they take results and axes and draw; they compute no physics.
+
+Every axis is labelled with its quantity and unit. Matplotlib is imported lazily, with
+the non-interactive Agg backend unless another backend was chosen already.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+__all__ = [
+    "add_caption",
+    "plot_activations",
+    "plot_phase_portrait",
+    "plot_position",
+    "plot_stiffness",
+    "plot_time_series",
+    "pyplot",
+    "save_figure",
+    "shade_phases",
+]
+
+ALPHA_LABEL = "joint angle α [rad]"
+OMEGA_LABEL = "angular velocity ω [rad/s]"
+K_LABEL = "joint stiffness K [Nm/rad]"
+TIME_LABEL = "time t [s]"
+
+
+def pyplot():
+    """matplotlib.pyplot, on the Agg backend if none was selected."""
+    import matplotlib
+
+    if "matplotlib.pyplot" not in __import__("sys").modules:
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _switch_lines(ax, result):
+    for t in result.info.get("switch_times", []):
+        ax.axvline(t, color="0.6", lw=0.6, ls=":", zorder=0)
+
+
+def plot_time_series(result, axes=None, *, title: str | None = None):
+    """α(t) and K(t) of a run on two stacked axes (created if ``axes`` is None).
+
+    Dotted vertical lines mark the switch times of the inputs; a dashed line the target
+    angle α* when the scenario has one, and the ends of the working range.
+    """
+    plt = pyplot()
+    if axes is None:
+        _fig, axes = plt.subplots(2, 1, sharex=True, figsize=(7, 5), constrained_layout=True)
+    ax_a, ax_k = axes
+    sc = result.scenario
+    ax_a.plot(result.time, result.alpha, color="k", lw=1.2, label="α")
+    if sc.alpha_star is not None:
+        ax_a.axhline(sc.alpha_star, color="tab:blue", ls="--", lw=0.9, label="α*")
+    for i, lim in enumerate((sc.plant.joint.alpha_min, sc.plant.joint.alpha_max)):
+        ax_a.axhline(lim, color="tab:red", ls="-.", lw=0.7, label="working range" if i == 0 else None)
+    ax_a.set_ylabel(ALPHA_LABEL)
+    ax_a.legend(loc="upper right", fontsize=8)
+    ax_k.plot(result.time, result.stiffness, color="tab:green", lw=1.2)
+    ax_k.set_ylabel(K_LABEL)
+    ax_k.set_xlabel(TIME_LABEL)
+    for ax in axes:
+        _switch_lines(ax, result)
+        ax.grid(alpha=0.3)
+    if title:
+        ax_a.set_title(title, fontsize=10)
+    return axes
+
+
+def plot_phase_portrait(portrait, ax=None, *, trajectories=(), working_range=None, title: str | None = None):
+    """The vector field of a :class:`~antagonist.analysis.phase.PhasePortrait` with trajectories on top.
+
+    Arrows show the direction of the field (length normalised); colour its speed on a
+    log scale. Each trajectory (a :class:`~antagonist.engine.results.SimulationResult`) is drawn
+    from its start (circle) to its end (square).
+    """
+    plt = pyplot()
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 5), constrained_layout=True)
+    aa, ww = np.meshgrid(portrait.alpha, portrait.omega)
+    # Normalise in axis units so that arrow directions are true on the plot.
+    sa = np.ptp(portrait.alpha)
+    sw = np.ptp(portrait.omega)
+    u, v = portrait.d_alpha / sa, portrait.d_omega / sw
+    speed = np.hypot(u, v)
+    norm = np.where(speed > 0, speed, 1.0)
+    ax.quiver(
+        aa,
+        ww,
+        u / norm * sa,
+        v / norm * sw,
+        np.log10(speed + 1e-12),
+        cmap="Greys",
+        angles="xy",
+        scale_units="xy",
+        scale=1.0 / (0.6 * sa / portrait.alpha.size),
+        width=0.0025,
+        alpha=0.8,
+    )
+    for res in trajectories:
+        ax.plot(res.alpha, res.omega, color="tab:blue", lw=1.0)
+        ax.plot(res.alpha[0], res.omega[0], "o", color="tab:blue", ms=5)
+        ax.plot(res.alpha[-1], res.omega[-1], "s", color="tab:red", ms=5)
+    if working_range is not None:
+        for lim in working_range:
+            ax.axvline(lim, color="tab:red", ls="-.", lw=0.7)
+    ax.set_xlim(portrait.alpha[0], portrait.alpha[-1])
+    ax.set_ylim(portrait.omega[0], portrait.omega[-1])
+    ax.set_xlabel(ALPHA_LABEL)
+    ax.set_ylabel(OMEGA_LABEL)
+    if title:
+        ax.set_title(title, fontsize=10)
+    return ax
+
+
+def _headroom(ax, fraction=0.35):
+    """Extend the y range upwards so the legend and notes sit above the curves."""
+    lo, hi = ax.get_ylim()
+    ax.set_ylim(lo, hi + fraction * (hi - lo))
+
+
+def plot_position(result, ax):
+    """α with the reference α* and the compliant reference α* + Δα of a closed-loop run."""
+    ax.plot(result.time, result.reference, color="tab:blue", ls="--", lw=1.0, label="α* (reference)")
+    ax.plot(result.time, result.compliant_reference, color="tab:orange", lw=0.9, label="α* + Δα (compliant)")
+    ax.plot(result.time, result.alpha, color="k", lw=1.2, label="α")
+    ax.set_ylabel(ALPHA_LABEL)
+    _headroom(ax, 0.2)
+    ax.legend(fontsize=7, loc="upper right", ncol=3)
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def plot_stiffness(result, ax):
+    """K* (with K*_CNS) and the computed stiffness K_comp of a closed-loop run."""
+    ax.plot(result.time, result.k_comp, color="tab:green", lw=0.8, label="K_comp (9)")
+    ax.plot(result.time, result.k_star_cns, color="0.5", ls=":", lw=1.0, label="K*_CNS")
+    ax.plot(result.time, result.k_star, color="k", lw=1.2, label="K* = K*_CNS + K*_S")
+    spec = result.scenario.activation
+    ax.text(
+        0.01,
+        0.97,
+        f"adaptation: max K*_S = {result.k_star_s.max():.3g} Nm/rad (c_S = {spec.gains.c_s:g}, "
+        f"gains '{spec.gains_label}')",
+        transform=ax.transAxes,
+        fontsize=7,
+        va="top",
+        ha="left",
+        bbox={"facecolor": "white", "alpha": 0.8, "lw": 0},
+    )
+    ax.set_ylabel(K_LABEL)
+    _headroom(ax)
+    ax.legend(fontsize=7, loc="upper right", ncol=3)
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def plot_load(result, ax):
+    """The load torque τ_L the controller measures."""
+    ax.plot(result.time, result.load_torque, color="tab:purple", lw=0.9)
+    ax.set_ylabel("load torque τ_L [Nm]")
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def plot_activations(result, ax, *, totals: bool = False):
+    """a_α1, a_α2 (position) and a_K (stiffness) of a closed-loop run; optionally a1, a2."""
+    ax.plot(result.time, result.a_alpha1, color="tab:red", lw=0.9, label="a_α,1 (extensor)")
+    ax.plot(result.time, result.a_alpha2, color="tab:blue", lw=0.9, label="a_α,2 (flexor)")
+    ax.plot(result.time, result.a_k, color="k", lw=1.1, label="a_K (both)")
+    if totals:
+        ax.plot(result.time, result.a1, color="tab:red", lw=0.6, ls=":", label="a1 = sat(a_α,1 + a_K)")
+        ax.plot(result.time, result.a2, color="tab:blue", lw=0.6, ls=":", label="a2 = sat(a_α,2 + a_K)")
+    ax.set_ylabel("activation [-]")
+    peak = max(result.a_alpha1.max(), result.a_alpha2.max(), result.a_k.max())
+    if peak > 1.5:  # derivative kicks: the muscles saturate at 1 anyway; keep the scale readable
+        ax.set_ylim(min(-0.1, result.a_k.min() * 1.1), 1.9)
+        ax.text(
+            0.01,
+            0.97,
+            f"axis clipped (a_α peaks at {peak:.3g}; the Renshaw cell saturates a_i at 1)",
+            transform=ax.transAxes,
+            fontsize=7,
+            va="top",
+            ha="left",
+        )
+    else:
+        _headroom(ax)
+    ax.legend(fontsize=7, loc="upper right", ncol=3)
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def shade_phases(axes, phases):
+    """Shade time windows ``[(start, stop, label), ...]`` on every axis, labels on the first."""
+    for i, (a, b, label) in enumerate(phases):
+        for ax in axes:
+            ax.axvspan(a, b, color=f"C{i % 10}", alpha=0.08, lw=0)
+        axes[0].text(
+            0.5 * (a + b), 1.01, label, transform=axes[0].get_xaxis_transform(), ha="center", va="bottom", fontsize=7
+        )
+
+
+def add_caption(fig, text: str):
+    """A small caption under the axes; the constrained layout keeps room for it."""
+    import textwrap
+
+    width_in, height_in = fig.get_size_inches()
+    lines = textwrap.wrap(text, width=int(width_in * 19))
+    room = (len(lines) * 7 * 1.35 + 6) / 72 / height_in
+    fig.get_layout_engine().set(rect=(0, room, 1, 1 - room))
+    fig.text(0.01, 0.004, "\n".join(lines), fontsize=7, color="0.3", ha="left", va="bottom")
+
+
+def save_figure(fig, path: str | Path, *, formats=("png",), dpi: int = 150) -> list[Path]:
+    """Save ``fig`` as ``path`` with each suffix in ``formats``, atomically, then close it.
+
+    Metadata that would change between runs (creation date, software version) is left
+    out so that repeated runs give identical files.
+    """
+    plt = pyplot()
+    base = Path(path)
+    written = []
+    for fmt in formats:
+        target = base.with_suffix("." + fmt)
+        tmp = target.with_name(target.name + ".part")
+        meta = {"Software": None} if fmt == "png" else {"Date": None, "Creator": None} if fmt == "svg" else {}
+        if fmt == "svg":
+            plt.rcParams["svg.hashsalt"] = "antagonist"
+        fig.savefig(tmp, format=fmt, dpi=dpi, metadata=meta)
+        tmp.replace(target)
+        written.append(target)
+    plt.close(fig)
+    return written
