@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from antagonist.errors import ValidationError
+from antagonist.model.activation_dynamics import ActivationDynamics
 from antagonist.model.constants import MuscleConstants, PlantConstants
 from antagonist.model.paper import TABLE_1, WORKING_RANGE
 from antagonist.validation import Bounds, Validated, check_number, param
@@ -114,6 +115,9 @@ class PlantParams(Validated):
     joint: JointParams = param(doc="lever, pulley and working range")
     extensor: MuscleParams = param(doc="muscle 1 (M1), lengthens as α grows")
     flexor: MuscleParams = param(doc="muscle 2 (M2), shortens as α grows")
+    activation_dynamics: ActivationDynamics = param(
+        ActivationDynamics(), doc="excitation -> activation of both muscles (off: a = u, as in the paper)"
+    )
 
     def constants(self, load_mass: float = 0.0) -> PlantConstants:
         """The kernel record for this plant with a point mass ``load_mass`` [kg] at the tip."""
