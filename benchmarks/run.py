@@ -41,7 +41,8 @@ import peers
 
 import antagonist as ag
 from antagonist.engine.batch import simulate_batch
-from antagonist.engine.simulate import prepare_fixed_run, run_prepared
+from antagonist.engine.prepare import prepare
+from antagonist.engine.simulate import run_fixed
 from antagonist.scenario.core import read_scenario_file, scenario_from_dict, with_changes
 
 TIGHT = ag.SolverOptions(engine="reference", rtol=1e-12, atol=1e-12)
@@ -82,14 +83,14 @@ def row(workload, tool, wall, steps, sim_time, error, note="", ours=None):
 
 def kernel_runner(scenario):
     """A callable running only the fixed-step kernel for ``scenario`` (inputs prepared once)."""
-    run = prepare_fixed_run(scenario)
-    out, control, _, _ = run_prepared(run)
+    plan = prepare(scenario)
+    states, excitations, control, _, _ = run_fixed(plan)
 
     def go():
-        run_prepared(run, out, control)
-        return out[:, 0].copy()
+        run_fixed(plan, states, excitations, control)
+        return states[:, 0].copy()
 
-    return go, int(run.substeps.sum())
+    return go, int(plan.run.substeps.sum())
 
 
 def with_rate(scenario, rate):

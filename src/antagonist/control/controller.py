@@ -53,6 +53,7 @@ __all__ = [
     "CONTROLLER_SIGNALS",
     "GAIN_PRESETS",
     "MAX_SPEED",
+    "ControllerDrive",
     "ControllerGains",
     "ControllerOptions",
     "ControllerSpec",
@@ -266,6 +267,21 @@ class ControllerSpec(Validated):
     def switch_times(self) -> list[float]:
         return []
 
+    def record(self) -> ControllerDrive:
+        """The controller as the engines see it (see :mod:`antagonist.engine.drives`)."""
+        return ControllerDrive(
+            self.constants(),
+            self.position.table(),
+            self.stiffness.table(),
+            self.window_samples,
+            self.options.activation_limit,
+        )
+
+    @property
+    def memory_size(self) -> int:
+        """Floats of controller memory: the state vector and the adaptation window's ring."""
+        return STATE_SIZE + self.window_samples
+
 
 class ControllerConstants(NamedTuple):
     """The controller's gains and options as the kernels see them (flags as 0.0/1.0)."""
@@ -284,6 +300,16 @@ class ControllerConstants(NamedTuple):
     anti_windup: float
     solve_loop: float
     load_filter: float
+
+
+class ControllerDrive(NamedTuple):
+    """A :class:`ControllerSpec` as a drive record (see :mod:`antagonist.engine.drives`)."""
+
+    cc: ControllerConstants
+    position: np.ndarray
+    stiffness: np.ndarray
+    window: int
+    limit: float
 
 
 # ------------------------------------------------------------------------------ blocks
@@ -552,3 +578,33 @@ def divergence_message(code: int, t: float, alpha: float, omega: float, row, lim
     if code >= 3:
         what += " (activations live in [0, 1]): the loop is unstable"
     return f"the run diverged at t = {t:.4f} s: {what}; state alpha = {alpha:.6g} rad, omega = {omega:.6g} rad/s"
+
+
+def controller_command(drive, t, t_window, held):
+    """Between samples the controller's output is held (zero-order hold)."""
+    return held[0], held[1]
+
+
+def controller_sample(drive, t, x, tau_load, pc, memory, row, held):
+    """One controller sample at state x (α = x[0], ω = x[1]) and measured load torque.
+
+    ``memory`` holds the controller state (:data:`STATE_SIZE` floats) then the adaptation
+    window's ring; ``row`` receives the :data:`CONTROLLER_SIGNALS`. Returns a
+    :func:`divergence_kernel` code.
+    """
+    a1, a2 = controller_step_kernel(
+        t,
+        x[0],
+        x[1],
+        tau_load,
+        pc,
+        drive.cc,
+        drive.position,
+        drive.stiffness,
+        memory[:STATE_SIZE],
+        memory[STATE_SIZE:],
+        row,
+    )
+    held[0] = a1
+    held[1] = a2
+    return divergence_kernel(x[0], x[1], row, drive.limit)

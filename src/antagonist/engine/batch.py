@@ -20,10 +20,11 @@ import numpy as np
 from numba import prange
 from numba.typed import List
 
-from antagonist.control.controller import CONTROLLER_SIGNALS, STATE_SIZE
+from antagonist.control.controller import CONTROLLER_SIGNALS
 from antagonist.engine.fixed_step import run_fixed_step_kernel
+from antagonist.engine.prepare import RunPlan, prepare
 from antagonist.engine.results import SIGNAL_UNITS
-from antagonist.engine.simulate import FixedRun, _signals, fixed_failure, load_signal_names, prepare_fixed_run
+from antagonist.engine.signals import load_signal_names, run_signals
 from antagonist.errors import ValidationError
 from antagonist.scenario.core import Scenario, SolverOptions
 
@@ -37,52 +38,12 @@ BATCH_SIGNALS = _STATE_SIGNALS + CONTROLLER_SIGNALS
 
 
 @numba.njit(parallel=True, cache=True, nogil=True)
-def _run_many(
-    n,
-    grids,
-    substeps,
-    records,
-    alpha0,
-    omega0,
-    pcs,
-    loads,
-    schedules,
-    linears,
-    closed,
-    ccs,
-    positions,
-    stiffnesses,
-    windows,
-    limits,
-    outs,
-    controls,
-    fails,
-    codes,
-):
-    for i in prange(n):
+def _run_many(runs, memory_sizes, states, excitations, controls, fails, codes):
+    for i in prange(len(runs)):
         v = np.int64(i)  # prange's index is unsigned; typed lists are indexed by int64
-        state = np.zeros(STATE_SIZE)
-        ring = np.zeros(windows[v])
+        run = runs[v]
         codes[v] = run_fixed_step_kernel(
-            grids[v],
-            substeps[v],
-            records[v],
-            alpha0[v],
-            omega0[v],
-            pcs[v],
-            loads[v],
-            schedules[v],
-            linears[v],
-            closed[v],
-            ccs[v],
-            positions[v],
-            stiffnesses[v],
-            state,
-            ring,
-            limits[v],
-            outs[v],
-            controls[v],
-            fails[v],
+            run, run.x0.copy(), np.zeros(memory_sizes[v]), states[v], excitations[v], controls[v], fails[v]
         )
 
 
@@ -176,7 +137,7 @@ def simulate_batch(
     if threads is not None:
         numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
     try:
-        runs = [prepare_fixed_run(sc) for sc in scenarios]
+        runs = [prepare(sc) for sc in scenarios]
         samples = runs[0].samples
         for i, run in enumerate(runs):
             if run.samples.shape != samples.shape or not np.allclose(run.samples, samples, rtol=0, atol=1e-12):
@@ -190,14 +151,14 @@ def simulate_batch(
         steps = 0
         for start in range(0, len(runs), chunk_size):
             chunk = runs[start : start + chunk_size]
-            states, controls, codes, fails = _run_chunk(chunk)
+            states, excitations, controls, codes, fails = _run_chunk(chunk)
             for j, run in enumerate(chunk):
                 v = start + j
-                steps += int(run.substeps.sum())
+                steps += int(run.run.substeps.sum())
                 if codes[j]:
-                    errors[v] = fixed_failure(run, int(codes[j]), fails[j], controls[j])
+                    errors[v] = run.failure(int(codes[j]), fails[j], controls[j])
                     continue
-                _store(out, v, scenarios[v], run, states[j], controls[j], keep)
+                _store(out, v, run, states[j], excitations[j], controls[j], keep)
             if progress is not None:
                 progress(min(start + chunk_size, len(runs)), len(runs))
         wall = _time.perf_counter() - started
@@ -227,53 +188,50 @@ def _as_fixed(solver: SolverOptions) -> SolverOptions:
     return dataclasses.replace(solver, engine="fixed")
 
 
-def _run_chunk(chunk: list[FixedRun]):
+def _run_chunk(chunk: list[RunPlan]):
+    """Run prepared variants in parallel; per variant (states, excitations, control, code, fail).
+
+    numba's typed lists hold one type, so the variants are run in groups of one record
+    type each (a batch of schedules and controllers is two parallel calls).
+    """
     n = len(chunk)
-    outs = List([np.empty((r.samples.size, 4)) for r in chunk])
-    controls = List([np.empty((r.samples.size if r.closed else 1, len(CONTROLLER_SIGNALS))) for r in chunk])
-    fails = List([np.zeros(3) for _ in chunk])
+    states = [np.empty((p.samples.size, p.run.x0.size)) for p in chunk]
+    excitations = [np.empty((p.samples.size, 2)) for p in chunk]
+    controls = [np.empty((p.samples.size, len(p.kind.signals))) for p in chunk]
+    fails = [np.zeros(1 + p.run.x0.size) for p in chunk]
     codes = np.zeros(n, dtype=np.int64)
-    _run_many(
-        n,
-        List([r.grid for r in chunk]),
-        List([r.substeps for r in chunk]),
-        List([r.record for r in chunk]),
-        np.array([r.alpha0 for r in chunk]),
-        np.array([r.omega0 for r in chunk]),
-        List([r.pc for r in chunk]),
-        List([r.loads for r in chunk]),
-        List([r.schedule for r in chunk]),
-        np.array([r.linear for r in chunk]),
-        np.array([r.closed for r in chunk]),
-        List([r.cc for r in chunk]),
-        List([r.position for r in chunk]),
-        List([r.stiffness for r in chunk]),
-        np.array([r.window for r in chunk], dtype=np.int64),
-        np.array([r.limit for r in chunk]),
-        outs,
-        controls,
-        fails,
-        codes,
-    )
-    return outs, controls, codes, fails
+    groups: dict = {}
+    for j, p in enumerate(chunk):
+        groups.setdefault(numba.typeof(p.run), []).append(j)
+    for members in groups.values():
+        group_codes = np.zeros(len(members), dtype=np.int64)
+        _run_many(
+            List([chunk[j].run for j in members]),
+            np.array([chunk[j].kind.memory_size(chunk[j].scenario.activation) for j in members], dtype=np.int64),
+            List([states[j] for j in members]),
+            List([excitations[j] for j in members]),
+            List([controls[j] for j in members]),
+            List([fails[j] for j in members]),
+            group_codes,
+        )
+        codes[members] = group_codes
+    return states, excitations, controls, codes, fails
 
 
-def variant_signals(scenario, run: FixedRun, states, control, names) -> dict[str, np.ndarray]:
+def variant_signals(plan: RunPlan, states, excitations, control, names) -> dict[str, np.ndarray]:
     """The named signals of one finished variant, at its full recording rate."""
     out = {}
     derived = None
     for name in names:
-        if name in ("alpha", "omega"):
-            out[name] = states[:, _STATE_SIGNALS.index(name)]
+        if name in plan.layout.names:
+            out[name] = states[:, plan.layout.index(name)]
+        elif name in plan.kind.signals:
+            out[name] = control[:, plan.kind.signals.index(name)]
         elif name in CONTROLLER_SIGNALS:
-            if run.closed:
-                out[name] = control[:, CONTROLLER_SIGNALS.index(name)]
+            continue  # a controller's signal asked of an open-loop variant: left NaN
         else:
             if derived is None:
-                from antagonist.engine.simulate import _schedule_activations
-
-                acts = states[:, 2:4] if run.closed else _schedule_activations(run.samples, scenario.activation)
-                derived = _signals(run.samples, states[:, :2], acts, run.pc, run.loads, scenario)
+                derived = run_signals(plan, plan.samples, states, excitations, control)
             if name not in derived:
                 raise ValidationError("signals", f"unknown signal {name!r}; known: {', '.join(derived)}")
             out[name] = derived[name]
@@ -291,20 +249,20 @@ def run_variants(scenarios: Sequence[Scenario], names: Sequence[str], threads: i
     if threads is not None:
         numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
     try:
-        runs = [prepare_fixed_run(sc) for sc in scenarios]
-        states, controls, codes, fails = _run_chunk(runs)
+        plans = [prepare(sc) for sc in scenarios]
+        states, excitations, controls, codes, fails = _run_chunk(plans)
     finally:
         numba.set_num_threads(previous)
     out = []
-    for j, (sc, run) in enumerate(zip(scenarios, runs, strict=True)):
+    for j, plan in enumerate(plans):
         if codes[j]:
-            out.append((run.samples, None, fixed_failure(run, int(codes[j]), fails[j], controls[j])))
+            out.append((plan.samples, None, plan.failure(int(codes[j]), fails[j], controls[j])))
         else:
-            out.append((run.samples, variant_signals(sc, run, states[j], controls[j], names), ""))
+            out.append((plan.samples, variant_signals(plan, states[j], excitations[j], controls[j], names), ""))
     return out
 
 
-def _store(out, v, scenario, run: FixedRun, states, control, keep):
+def _store(out, v, plan: RunPlan, states, excitations, control, keep):
     """Copy variant v's requested signals into the batch arrays."""
-    for name, values in variant_signals(scenario, run, states, control, list(out)).items():
+    for name, values in variant_signals(plan, states, excitations, control, list(out)).items():
         out[name][v] = values[keep]

@@ -22,6 +22,8 @@ SIGNAL_UNITS = {
     "omega": "rad/s",
     "a1": "",
     "a2": "",
+    "u1": "",
+    "u2": "",
     "force_extensor": "N",
     "force_flexor": "N",
     "muscle_torque": "Nm",

@@ -9,6 +9,7 @@ last. The kernel :func:`activation_kernel` evaluates it for both engines.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -16,7 +17,7 @@ from antagonist._jit import array_kernel
 from antagonist.errors import ValidationError
 from antagonist.validation import UNIT_INTERVAL, Bounds, Validated, param
 
-__all__ = ["ActivationSchedule", "activation_kernel"]
+__all__ = ["ActivationSchedule", "ScheduleDrive", "activation_kernel", "schedule_command", "schedule_sample"]
 
 
 @dataclass(frozen=True)
@@ -72,6 +73,17 @@ class ActivationSchedule(Validated):
     def linear(self) -> bool:
         return self.interpolation == "linear"
 
+    def record(self) -> ScheduleDrive:
+        """The schedule as the engines see it (see :mod:`antagonist.engine.drives`)."""
+        return ScheduleDrive(self.table(), self.linear)
+
+
+class ScheduleDrive(NamedTuple):
+    """An :class:`ActivationSchedule` as a drive record: its table and interpolation."""
+
+    table: np.ndarray
+    linear: bool
+
 
 @array_kernel
 def activation_kernel(t, t_window, table, linear):
@@ -85,3 +97,14 @@ def activation_kernel(t, t_window, table, linear):
     t0, t1 = table[i, 0], table[i + 1, 0]
     w = (t - t0) / (t1 - t0)
     return table[i, 1] + w * (table[i + 1, 1] - table[i, 1]), table[i, 2] + w * (table[i + 1, 2] - table[i, 2])
+
+
+def schedule_command(drive, t, t_window, held):
+    """The drive's command: the schedule's (u1, u2) at t (compiled into the engines)."""
+    return activation_kernel(t, t_window, drive.table, drive.linear)
+
+
+def schedule_sample(drive, t, x, tau_load, pc, memory, row, held):
+    """A schedule's sample only records its value at t; it never fails."""
+    held[0], held[1] = activation_kernel(t, t, drive.table, drive.linear)
+    return 0

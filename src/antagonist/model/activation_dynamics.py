@@ -26,9 +26,16 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 from antagonist._jit import kernel
+from antagonist.model.states import StateDecl
 from antagonist.validation import Bounds, Validated, param
 
-__all__ = ["ACTIVATION_MODELS", "ActivationConstants", "ActivationDynamics", "activation_rate_kernel"]
+__all__ = [
+    "ACTIVATION_MODELS",
+    "ActivationConstants",
+    "ActivationDynamics",
+    "activation_rate_kernel",
+    "activation_states",
+]
 
 #: Model names and the code the kernels see.
 ACTIVATION_MODELS = {"none": 0.0, "first_order": 1.0, "degroote2016": 2.0}
@@ -98,3 +105,12 @@ def activation_rate_kernel(u, a, ac):
         s = 0.5 + 1.5 * a
         return (f / (ac.tau_act * s) + (1.0 - f) * s / ac.tau_deact) * (u - a)
     return 0.0
+
+
+def activation_states(a1: float | None, a2: float | None) -> tuple[StateDecl, ...]:
+    """The part's states: the activations of M1 and M2; None starts one at the first excitation u(0)."""
+    nan = float("nan")
+    return (
+        StateDecl("a1", "", nan if a1 is None else float(a1), 0.0, 1.0, "activation of the extensor M1"),
+        StateDecl("a2", "", nan if a2 is None else float(a2), 0.0, 1.0, "activation of the flexor M2"),
+    )

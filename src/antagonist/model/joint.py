@@ -31,11 +31,13 @@ from antagonist.model.muscle import (
     force_velocity_slope_kernel,
 )
 from antagonist.model.parameters import PlantParams
+from antagonist.model.states import StateDecl
 from antagonist.validation import Bounds, check_activation, check_array, check_number
 
 __all__ = [
     "angular_acceleration",
     "gravity_torque",
+    "joint_states",
     "joint_stiffness",
     "joint_viscosity",
     "limit_torque",
@@ -176,6 +178,14 @@ def angular_acceleration_kernel(alpha, omega, a1, a2, tau_load, pc, contacts):
         stop = limit_torque_in_contact_kernel(alpha, omega, pc, contacts & 3)
     tau = net_torque_kernel(alpha, omega, a1, a2, pc) + stop
     return (tau - gravity_torque_kernel(alpha, pc) - tau_load) / pc.inertia
+
+
+def joint_states(alpha: float, omega: float) -> tuple[StateDecl, ...]:
+    """The joint mechanics' states (eq. 7): angle α and angular velocity ω, with their values at t = 0."""
+    return (
+        StateDecl("alpha", "rad", float(alpha), doc="joint angle, 0 = horizontal, positive = flexion"),
+        StateDecl("omega", "rad/s", float(omega), doc="angular velocity dα/dt"),
+    )
 
 
 # Quantities the vectorised evaluator knows; ``extra`` is the viscosity side or τ_L.

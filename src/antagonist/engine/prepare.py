@@ -1,0 +1,153 @@
+"""One prepared run: everything the engines need, computed once per scenario.
+
+:func:`prepare` turns a :class:`~antagonist.Scenario` into a :class:`RunPlan`: the
+kernel record :class:`PreparedRun` (grid, switch times, samples, tables, constants, the
+initial state vector; what the compiled engines receive, as one argument) and the
+Python-side description of the same run (its state layout, drive kind, signal names).
+Both engines, the batch runner and the recorded signals start from it.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from antagonist.engine.drives import DriveKind, drive_kind
+from antagonist.engine.fixed_step import step_grid
+from antagonist.engine.system import SystemConstants
+from antagonist.inputs.loads import load_table
+from antagonist.model.activation_dynamics import activation_states
+from antagonist.model.joint import joint_states
+from antagonist.model.states import StateLayout
+
+__all__ = ["PreparedRun", "RunPlan", "prepare", "sample_times", "switch_times", "system_layout"]
+
+
+class PreparedRun(NamedTuple):
+    """A run as the compiled engines see it (one argument, numba-typed)."""
+
+    samples: np.ndarray
+    grid: np.ndarray
+    substeps: np.ndarray
+    record: np.ndarray
+    x0: np.ndarray
+    system: SystemConstants
+    drive: Any
+    loads: np.ndarray
+
+
+@dataclass(frozen=True)
+class RunPlan:
+    """A prepared run and what it means.
+
+    Attributes
+    ----------
+    run : PreparedRun
+        What the engines integrate.
+    scenario : Scenario
+        What it was prepared from (with its activations resolved).
+    layout : StateLayout
+        The state vector's entries.
+    kind : DriveKind
+        The drive's kind (schedule, controller, ...).
+    switches : ndarray
+        Times in (0, duration) where an input jumps or kinks [s].
+    """
+
+    run: PreparedRun
+    scenario: Any
+    layout: StateLayout
+    kind: DriveKind
+    switches: np.ndarray
+
+    @property
+    def samples(self) -> np.ndarray:
+        return self.run.samples
+
+    @property
+    def sample_rate(self) -> float:
+        return self.kind.sample_rate(self.scenario.activation, self.scenario.output.sample_rate)
+
+    def new_memory(self) -> np.ndarray:
+        """The drive's memory at t = 0 (zeros)."""
+        return np.zeros(self.kind.memory_size(self.scenario.activation))
+
+    def failure(self, code: int, fail: np.ndarray, control: np.ndarray) -> str:
+        """The message for a nonzero code of an engine, ``fail`` = (t, x...)."""
+        t, x = fail[0], fail[1:]
+        if (code == 1 and not np.all(np.isfinite(x[:2]))) or self.kind.failure is None:
+            return (
+                f"the run diverged at t = {t:.4f} s: the state is not finite; state alpha = {x[0]:.6g} rad, "
+                f"omega = {x[1]:.6g} rad/s"
+            )
+        row = control[int(np.searchsorted(self.run.samples, t - 1e-12))]
+        return self.kind.failure(self.scenario.activation, code, t, x, row)
+
+
+def system_layout(scenario) -> StateLayout:
+    """The state vector of ``scenario``: each part's declared states, in order."""
+    parts = [("joint", joint_states(scenario.initial.alpha, scenario.initial.omega))]
+    if scenario.plant.activation_dynamics.enabled:
+        initial = scenario.initial
+        parts.append(
+            ("activation_dynamics", activation_states(getattr(initial, "a1", None), getattr(initial, "a2", None)))
+        )
+    return StateLayout.of(parts)
+
+
+def switch_times(scenario) -> np.ndarray:
+    """Sorted times in (0, duration) at which an input of the scenario jumps or kinks [s]."""
+    times = [t for load in scenario.loads for t in load.switch_times()]
+    times += drive_kind(scenario.activation).switch_times(scenario.activation)
+    return np.array(sorted({t for t in times if 0.0 < t < scenario.duration}), dtype=float)
+
+
+def sample_times(rate: float, duration: float) -> np.ndarray:
+    """0, 1/rate, 2/rate, ... up to ``duration``, and ``duration`` itself [s]."""
+    n = int(np.floor(duration * rate + 1e-9))
+    t = np.arange(n + 1) / rate
+    if t[-1] < duration - 1e-12:
+        t = np.append(t, duration)
+    return t
+
+
+@functools.lru_cache(maxsize=64)
+def _grid(rate: float, duration: float, switches: tuple, dt: float):
+    """Sample times and the aligned step grid; cached, since batch variants usually share them."""
+    samples = sample_times(rate, duration)
+    return (samples, *step_grid(samples, np.array(switches, dtype=float), dt))
+
+
+def prepare(scenario) -> RunPlan:
+    """Prepare ``scenario`` for the engines (resolving its activations first if needed)."""
+    from antagonist.scenario.resolve import resolve_scenario
+
+    scenario = resolve_scenario(scenario)
+    kind = drive_kind(scenario.activation)
+    layout = system_layout(scenario)
+    plant = scenario.plant
+    dynamics = plant.activation_dynamics
+    system = SystemConstants(
+        plant=plant.constants(scenario.load_mass),
+        activation=dynamics.constants(),
+        activation_at=layout.slices["activation_dynamics"].start if dynamics.enabled else -1,
+    )
+    switches = switch_times(scenario)
+    rate = kind.sample_rate(scenario.activation, scenario.output.sample_rate)
+    samples, grid, substeps, record = _grid(rate, scenario.duration, tuple(switches), scenario.solver.dt)
+    # Every array is the run's own: arrays shared by the threads of a batch would have their
+    # reference counts updated by all of them at once, which serialises the threads.
+    run = PreparedRun(
+        samples=samples.copy(),
+        grid=grid.copy(),
+        substeps=substeps.copy(),
+        record=record.copy(),
+        x0=np.array([s.initial for s in layout.states], dtype=float),
+        system=system,
+        drive=kind.record(scenario.activation),
+        loads=load_table(scenario.loads, plant.joint.length),
+    )
+    return RunPlan(run=run, scenario=scenario, layout=layout, kind=kind, switches=switches)

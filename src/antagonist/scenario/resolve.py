@@ -1,0 +1,5 @@
+"""Placeholder until the scenario layer resolves activations (replaced in the same series)."""
+
+
+def resolve_scenario(scenario):
+    return scenario
