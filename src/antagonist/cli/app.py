@@ -1,0 +1,66 @@
+"""The top-level parser, dispatch to the commands, and errors mapped to exit statuses."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from collections.abc import Sequence
+
+from antagonist._version import __version__
+from antagonist.cli import equilibrium, reproduce, run, stiffness, sweep
+from antagonist.cli.common import EXIT_FAILURE, EXIT_USAGE
+from antagonist.errors import AntagonistError, ValidationError
+
+__all__ = ["build_parser", "main"]
+
+UNITS_HELP = (
+    "All quantities in SI units: angles in rad, angular velocities in rad/s, torques in "
+    "Nm, forces in N, masses in kg, stiffness in Nm/rad, viscosity in Nms/rad; "
+    "activations in [0, 1]."
+)
+
+# In the order they are listed by --help.
+COMMANDS = (stiffness, equilibrium, run, reproduce, sweep)
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but errors are one line without the usage block."""
+
+    def error(self, message: str):
+        message = message.removeprefix("argument ")
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of every command; each sets ``run`` to its command function."""
+    parser = _Parser(
+        prog="antagonist",
+        description="Simulate, analyse and control a joint driven by two antagonistic Hill-type muscles.",
+        epilog=UNITS_HELP,
+    )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", parser_class=_Parser)
+    for module in COMMANDS:
+        module.add_parser(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except BrokenPipeError:  # output piped into e.g. `head`, which stopped reading
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - silence the flush at exit
+        return EXIT_FAILURE
+    except ValidationError as err:
+        print(f"{parser.prog} {args.command}: error: {err}", file=sys.stderr)
+        return EXIT_USAGE
+    except AntagonistError as err:
+        print(f"{parser.prog} {args.command}: error: {err}", file=sys.stderr)
+        return EXIT_FAILURE
+    except OSError as err:  # a full disk, a vanished directory, no permission
+        print(f"{parser.prog} {args.command}: error: cannot write the output ({err})", file=sys.stderr)
+        return EXIT_FAILURE

@@ -1,0 +1,115 @@
+"""What the commands share: argument types, the ``--params`` option, and output.
+
+Nothing here imports the model's compiled kernels: the parser of every command is built
+before any command runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from antagonist.errors import ValidationError
+from antagonist.validation import UNIT_INTERVAL, Bounds, check_number
+
+EXIT_USAGE = 2
+EXIT_FAILURE = 1
+
+# The names of antagonist.model.presets.PRESETS, spelled out: importing that module loads
+# numba (through the parameter records), which --help should not pay for. A test keeps
+# the two equal.
+PRESET_NAMES = ("paper", "calibrated")
+
+
+def number(bounds: Bounds | None = None, unit: str = "") -> Callable[[str], float]:
+    """An argparse type: a float within ``bounds``, else a one-line error naming ``unit``."""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+        try:
+            return check_number("", value, bounds, unit)
+        except ValidationError as err:
+            raise argparse.ArgumentTypeError(err.message) from None
+
+    return parse
+
+
+def integer(low: int) -> Callable[[str], int]:
+    """An argparse type: an integer >= ``low``."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {text!r}") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {value}")
+        return value
+
+    return parse
+
+
+ANGLE = number(Bounds(), "rad")
+ACTIVATION = number(UNIT_INTERVAL)
+
+
+def add_params(p: argparse.ArgumentParser):
+    """``--params PRESET`` and ``--json``, as the state commands take them."""
+    p.add_argument(
+        "--params",
+        default="paper",
+        choices=list(PRESET_NAMES),
+        help="plant parameter set (default: %(default)s; see docs/model.md)",
+    )
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def clean(value):
+    """JSON-ready: numpy scalars to Python, non-finite floats to None, complex to {real, imag}."""
+    if isinstance(value, dict):
+        return {k: clean(v) for k, v in value.items()}
+    if isinstance(value, list | tuple | np.ndarray):
+        return [clean(v) for v in value]
+    if isinstance(value, complex | np.complexfloating):
+        return {"real": clean(value.real), "imag": clean(value.imag)}
+    if isinstance(value, bool | np.bool_):
+        return bool(value)
+    if isinstance(value, float | np.floating):
+        return float(value) if math.isfinite(value) else None
+    return value
+
+
+def print_json(record: dict):
+    """Print ``record`` as one indented JSON object (see :func:`clean`)."""
+    print(json.dumps(clean(record), indent=2))
+
+
+def emit(args, record: dict, units: dict, title: str):
+    """Print ``record`` as JSON (with ``--json``) or as aligned lines with units."""
+    if args.json:
+        print_json({**record, "units": units})
+        return
+    print(title)
+    width = max(len(k) for k in record)
+    for key, value in record.items():
+        text = ", ".join(map(fmt, value)) if isinstance(value, np.ndarray | list) else fmt(value)
+        unit = units.get(key, "")
+        print(f"  {key:<{width}}  {text}" + (f" [{unit}]" if unit else ""))
+
+
+def fmt(v) -> str:
+    """One value of the human-readable output."""
+    if v is None:
+        return "-"
+    if isinstance(v, bool | np.bool_ | str):
+        return str(v)
+    if isinstance(v, complex | np.complexfloating):
+        return f"{v.real:.6g}{v.imag:+.6g}j"
+    return f"{v:.6g}"

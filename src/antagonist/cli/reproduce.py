@@ -1,0 +1,52 @@
+"""``antagonist reproduce``: regenerate every figure and table of the paper, with a report."""
+
+from __future__ import annotations
+
+from antagonist.cli.common import print_json
+
+
+def add_parser(subparsers):
+    p = subparsers.add_parser(
+        "reproduce",
+        help="regenerate every figure and table of the paper, with a report",
+        description="Regenerate Figs. 2a, 2b, 3a-c, 7a, 7b and 8 (PNG, SVG and the numbers as CSV) and Tables 1 "
+        "and 3, set every number and claim of the paper beside ours in REPORT.md and a self-contained "
+        "report.html, and show the effect of each of the paper's ambiguities in a figure.",
+    )
+    p.add_argument("--out", default="results", metavar="DIR", help="output directory (default: %(default)s)")
+    p.add_argument(
+        "--params",
+        default="both",
+        choices=["both", "paper", "calibrated"],
+        help="parameter sets (default: %(default)s)",
+    )
+    p.add_argument(
+        "--no-reference-check", action="store_true", help="skip running the reference engine beside the fixed-step one"
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("--json", action="store_true", help="print the files and verdicts as JSON")
+    p.set_defaults(run=command)
+    return p
+
+
+def command(args) -> int:
+    from antagonist.experiments.reproduction import reproduce
+
+    result = reproduce(
+        args.out, args.params, progress=None if args.quiet else print, check_reference=not args.no_reference_check
+    )
+    if args.json:
+        print_json(
+            {
+                "out": str(result.out),
+                "files": [str(p) for p in result.files],
+                "wall_time": result.wall_time,
+                "claims": result.claims,
+            }
+        )
+    else:
+        agree = sum(v == "agrees" for c in result.claims for v in c["verdict"].values())
+        total = sum(len(c["verdict"]) for c in result.claims)
+        print(f"{agree} of {total} verdicts agree with the paper; report: {result.out / 'REPORT.md'}")
+        print(f"total time {result.wall_time:.1f} s")
+    return 0

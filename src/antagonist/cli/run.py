@@ -1,0 +1,73 @@
+"""``antagonist run``: simulate a scenario file; write CSV, JSON and a figure."""
+
+from __future__ import annotations
+
+from antagonist.cli.common import print_json
+from antagonist.errors import ValidationError
+
+
+def add_parser(subparsers):
+    p = subparsers.add_parser(
+        "run",
+        help="simulate a scenario file; write CSV, JSON and a figure",
+        description="Simulate the scenario in a TOML file (format: docs/scenarios.md) or a "
+        "shipped scenario by name (e.g. fig3-high). Writes DIR/NAME.csv (every signal, SI "
+        "units), DIR/NAME.json (units, solver info, summary) and DIR/NAME.png (alpha(t) and "
+        "K(t)), then prints a summary.",
+    )
+    p.add_argument("scenario", metavar="SCENARIO", help="a scenario TOML file, or the name of a shipped one")
+    p.add_argument("--out", default="results", metavar="DIR", help="output directory (default: %(default)s)")
+    p.add_argument(
+        "--params",
+        default=None,
+        metavar="PRESET",
+        help="parameter preset replacing the file's params.preset (paper or calibrated)",
+    )
+    p.add_argument(
+        "--gains",
+        default=None,
+        metavar="PRESET",
+        help="controller gain preset replacing the file's controller.gains (paper or sample-sum)",
+    )
+    p.add_argument("--no-figure", action="store_true", help="do not draw the PNG")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.set_defaults(run=command)
+    return p
+
+
+def command(args) -> int:
+    from pathlib import Path
+
+    from antagonist.control.controller import GAIN_PRESETS
+    from antagonist.engine.simulate import simulate
+    from antagonist.model.presets import PRESETS
+    from antagonist.scenario.bundled import resolve_file
+    from antagonist.scenario.core import load_scenario
+
+    if args.params is not None and args.params not in PRESETS:
+        raise ValidationError("--params", f"unknown preset {args.params!r}; choose one of: {', '.join(PRESETS)}")
+    if args.gains is not None and args.gains not in GAIN_PRESETS:
+        raise ValidationError(
+            "--gains", f"unknown gain preset {args.gains!r}; choose one of: {', '.join(GAIN_PRESETS)}"
+        )
+    scenario = load_scenario(resolve_file(args.scenario, "scenario"), params=args.params, gains=args.gains)
+    result = simulate(scenario)
+    out = Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise ValidationError("--out", f"cannot create the output directory ({err})") from None
+    written = [result.to_csv(out / f"{scenario.name}.csv"), result.write_metadata(out / f"{scenario.name}.json")]
+    if not args.no_figure:
+        from antagonist.viz.plotting import plot_time_series, save_figure
+
+        title = f"{scenario.name} ({scenario.params_label})"
+        axes = plot_time_series(result, title=title)
+        written += save_figure(axes[0].figure, out / f"{scenario.name}.png")
+    summary = result.summary()
+    if args.json:
+        print_json({**summary.as_dict(), "files": [str(p) for p in written]})
+    else:
+        print(summary.text())
+        print("  wrote           " + ", ".join(str(p) for p in written))
+    return 0
