@@ -95,3 +95,46 @@ def test_console_script_exit_status_and_no_traceback():
     assert proc.returncode == 2
     assert proc.stderr.strip() == "antagonist stiffness: error: --a1: must be in [0, 1], got 2 (see --help)"
     assert proc.stdout == ""
+
+
+# Run in a fresh interpreter with `antagonist` registered as a bare namespace, so that
+# antagonist/__init__.py (whose public API imports the numba kernels) is not executed and
+# only what antagonist.cli itself imports is loaded.
+CLI_IMPORTS = """
+import contextlib, importlib.util, io, json, sys, types
+spec = importlib.util.find_spec("antagonist")
+package = types.ModuleType("antagonist")
+package.__path__ = list(spec.submodule_search_locations)
+sys.modules["antagonist"] = package
+from antagonist.cli import main
+codes = []
+for argv in (["--help"], ["--version"], *([c, "--help"] for c in sys.argv[1:])):
+    with contextlib.redirect_stdout(io.StringIO()):
+        try:
+            main(argv)
+        except SystemExit as stop:
+            codes.append(stop.code)
+heavy = [m for m in ("numba", "matplotlib", "scipy", "xarray", "dask") if m in sys.modules]
+print(json.dumps({"codes": codes, "heavy": heavy}))
+"""
+
+
+def test_help_and_version_import_no_numba_matplotlib_or_scipy():
+    commands = ["stiffness", "equilibrium", "run", "reproduce", "sweep"]
+    proc = subprocess.run([sys.executable, "-c", CLI_IMPORTS, *commands], capture_output=True, text=True, check=True)
+    out = json.loads(proc.stdout)
+    assert out["codes"] == [0] * (2 + len(commands))
+    assert out["heavy"] == []
+
+
+def test_preset_names_of_the_parser_are_the_presets():
+    from antagonist.cli.common import PRESET_NAMES
+    from antagonist.model.presets import PRESETS
+
+    assert list(PRESET_NAMES) == list(PRESETS)
+
+
+def test_python_dash_m_antagonist_cli():
+    proc = subprocess.run([sys.executable, "-m", "antagonist.cli", "--version"], capture_output=True, text=True)
+    assert proc.returncode == 0
+    assert proc.stdout.startswith("antagonist ")
