@@ -104,6 +104,17 @@ BAD = [
     ("invalid TOML", "duration = = 1", "invalid TOML"),
     ("path-like name", 'name = "../escape"\n' + GOOD, "name: must be a file-name-like word"),
     ("list-typed name", 'name = ["a", "b"]\n' + GOOD, "name: must be"),
+    ("future schema", "schema = 2\n" + GOOD, "schema: unsupported scenario schema 2; this version reads 1"),
+    (
+        "activation time constant",
+        GOOD.replace('preset = "paper"', 'preset = "paper"\nactivation_dynamics = { tau_act = 2 }'),
+        "params.activation_dynamics.tau_act: must be in (0, 1] [s], got 2",
+    ),
+    (
+        "initial activation without dynamics",
+        GOOD.replace("alpha = -0.4", "alpha = -0.4\na1 = 0.3"),
+        "initial.a1: applies only with activation dynamics",
+    ),
 ]
 
 

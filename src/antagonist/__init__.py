@@ -50,7 +50,8 @@ from antagonist.model.muscle import (
 from antagonist.model.parameters import JointParams, LimitParams, MuscleParams, PlantParams, replace_path
 from antagonist.model.presets import PRESETS, preset
 from antagonist.scenario.bundled import bundled_scenario, bundled_scenarios
-from antagonist.scenario.core import InitialState, OutputOptions, Scenario, SolverOptions, load_scenario
+from antagonist.scenario.model import InitialState, OutputOptions, Scenario, SolverOptions
+from antagonist.scenario.toml import load_scenario
 
 __all__ = [
     "METRICS",

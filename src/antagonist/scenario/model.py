@@ -1,0 +1,217 @@
+"""A scenario: everything one simulation needs, as one validated, frozen object.
+
+A :class:`Scenario` holds the plant, the initial state, the duration, the activation
+source, the loads, and output and solver options. It is built in Python or read from a
+TOML file (:mod:`antagonist.scenario.toml`, format in ``docs/scenarios.md``); either way the
+same validation applies, and errors from a file name the key path that is wrong::
+
+    loads[1].duration: must be > 0 [s], got -0.02
+
+Building a scenario checks values only; it computes nothing. An activation that still has
+to be solved for (:class:`EquilibriumActivation`) is replaced by concrete activations in a
+separate step, :func:`antagonist.scenario.resolve.resolve_scenario`, which the engine runs
+before simulating.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+from dataclasses import dataclass
+
+from antagonist.control.controller import ControllerSpec
+from antagonist.errors import ValidationError
+from antagonist.inputs.loads import Load, total_load_mass
+from antagonist.inputs.schedule import ActivationSchedule
+from antagonist.model.parameters import PlantParams
+from antagonist.validation import UNIT_INTERVAL, Bounds, Validated, param
+
+__all__ = ["EquilibriumActivation", "InitialState", "OutputOptions", "Scenario", "SolverOptions"]
+
+_ANY = Bounds()
+_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]*")
+
+
+@dataclass(frozen=True)
+class InitialState(Validated):
+    """State at t = 0."""
+
+    alpha: float = param(0.0, unit="rad", doc="joint angle", bounds=_ANY)
+    omega: float = param(0.0, unit="rad/s", doc="angular velocity", bounds=_ANY)
+    a1: float | None = param(
+        None,
+        doc="initial activation of the extensor when activation dynamics are on; None: the first excitation u(0)",
+        bounds=UNIT_INTERVAL,
+    )
+    a2: float | None = param(
+        None,
+        doc="initial activation of the flexor when activation dynamics are on; None: the first excitation u(0)",
+        bounds=UNIT_INTERVAL,
+    )
+
+
+@dataclass(frozen=True)
+class OutputOptions(Validated):
+    """What a run records."""
+
+    sample_rate: float = param(1000.0, unit="Hz", doc="rate of the recorded samples", bounds=Bounds(gt=0.0, le=1e6))
+
+
+@dataclass(frozen=True)
+class SolverOptions(Validated):
+    """How the plant is integrated.
+
+    ``engine = "fixed"`` (the default) is the compiled RK4 engine (:mod:`antagonist.engine.fixed_step`)
+    with steps of at most ``dt``, aligned to every switch time and sample, contacts located;
+    ``engine = "reference"`` uses scipy's ``solve_ivp`` (``method``, tight ``rtol`` and
+    ``atol``), restarted at every switch time (and at every controller sample). The two
+    agree to better than 2e-5 rad on the shipped scenarios (tests/test_fixed_step.py).
+    """
+
+    engine: str = param(
+        "fixed", doc="'fixed' (compiled RK4, the default) or 'reference' (solve_ivp)", choices=("fixed", "reference")
+    )
+    method: str = param(
+        "DOP853", doc="solve_ivp method of the reference engine", choices=("DOP853", "RK45", "Radau", "LSODA", "BDF")
+    )
+    rtol: float = param(1e-10, doc="relative tolerance", bounds=Bounds(gt=0.0, lt=1.0))
+    atol: float = param(1e-10, doc="absolute tolerance", bounds=Bounds(gt=0.0))
+    max_step: float | None = param(None, unit="s", doc="largest step (none: no limit)", bounds=Bounds(gt=0.0))
+    dt: float = param(1e-3, unit="s", doc="largest RK4 step of the fixed engine", bounds=Bounds(gt=0.0, le=1.0))
+
+
+@dataclass(frozen=True)
+class EquilibriumActivation(Validated):
+    """Constant activations, one given, the other solved from eq. (11) at ``alpha_star``.
+
+    Only a description: nothing is solved when it is built. The static balance is solved
+    under the scenario's constant tip force and tip mass by
+    :func:`~antagonist.scenario.resolve.resolve_scenario`, which replaces it by
+    ``ActivationSchedule.constant(a1, a2)`` (or refuses an infeasible one).
+
+    >>> act = EquilibriumActivation(given="a1", value=1.0, alpha_star=-0.4)
+    >>> act.solve
+    'a2'
+    """
+
+    given: str = param(doc="the activation given: 'a1' (extensor) or 'a2' (flexor)", choices=("a1", "a2"))
+    value: float = param(doc="the given activation", bounds=UNIT_INTERVAL)
+    alpha_star: float = param(unit="rad", doc="the angle the equilibrium holds", bounds=_ANY)
+
+    @property
+    def solve(self) -> str:
+        """The activation solved for: the one not given."""
+        return "a2" if self.given == "a1" else "a1"
+
+
+@dataclass(frozen=True)
+class Scenario(Validated):
+    """One simulation run, fully specified.
+
+    Attributes
+    ----------
+    plant : PlantParams
+        Joint and muscles.
+    duration : float
+        Length of the run [s].
+    activation : ActivationSchedule, ControllerSpec or EquilibriumActivation
+        Where the activations come from. An :class:`EquilibriumActivation` is still to be
+        solved (:func:`~antagonist.scenario.resolve.resolve_scenario`).
+    initial : InitialState
+        State at t = 0.
+    loads : tuple of Load
+        External loads (:mod:`antagonist.inputs.loads`), including any tip mass.
+    alpha_star : float or None
+        The angle the run should hold [rad], used by summaries (settling); None: none.
+        With an :class:`EquilibriumActivation` it defaults to, and must equal, its ``alpha_star``.
+    name, description : str
+        For file names, captions and summaries.
+    params_label : str
+        Which parameter set the plant is (a preset name, plus "+ overrides").
+    output, solver : OutputOptions, SolverOptions
+    """
+
+    plant: PlantParams = param(doc="joint and muscles")
+    duration: float = param(unit="s", doc="length of the run", bounds=Bounds(gt=0.0, le=1e5))
+    activation: ActivationSchedule | ControllerSpec | EquilibriumActivation = param(
+        doc="open-loop schedule, closed-loop controller, or an equilibrium still to be solved"
+    )
+    initial: InitialState = param(InitialState(), doc="state at t = 0")
+    loads: tuple[Load, ...] = param((), doc="external loads")
+    alpha_star: float | None = param(None, unit="rad", doc="angle the run should hold", bounds=_ANY)
+    name: str = param("scenario", doc="short name, used for output files")
+    description: str = param("", doc="one line shown in summaries and captions")
+    params_label: str = param("custom", doc="parameter set, for captions")
+    output: OutputOptions = param(OutputOptions(), doc="what the run records")
+    solver: SolverOptions = param(SolverOptions(), doc="how the plant is integrated")
+
+    def _check(self):
+        if not _NAME.fullmatch(self.name):
+            raise ValidationError(
+                "Scenario.name",
+                f"must be a file-name-like word (letters, digits, '.', '_', '-'; no path), got {self.name!r}",
+            )
+        self._check_initial_activations()
+        if isinstance(self.activation, EquilibriumActivation):
+            target = self.activation.alpha_star
+            if self.alpha_star is None:
+                object.__setattr__(self, "alpha_star", target)
+            elif self.alpha_star != target:
+                raise ValidationError(
+                    "Scenario.alpha_star",
+                    f"must equal the equilibrium's alpha_star = {target:g} [rad], got {self.alpha_star:g}",
+                )
+        if isinstance(self.activation, ControllerSpec):
+            self._check_controller()
+
+    def _check_initial_activations(self):
+        if self.plant.activation_dynamics.enabled:
+            return
+        for key in ("a1", "a2"):
+            if getattr(self.initial, key) is not None:
+                raise ValidationError(
+                    f"Scenario.initial.{key}",
+                    "applies only with activation dynamics (params.activation_dynamics.model = "
+                    "'first_order' or 'degroote2016'); this plant has none (a = u), so leave it out",
+                )
+
+    def _check_controller(self):
+        spec = self.activation
+        rate = spec.options.sample_rate
+        samples = self.duration * rate
+        if abs(samples - round(samples)) > 1e-6:
+            raise ValidationError(
+                "Scenario.duration",
+                f"must be a whole number of controller samples (1/{rate:g} s), got {self.duration:g} s",
+            )
+        ratio = rate / self.output.sample_rate
+        if ratio > 1 and abs(ratio - round(ratio)) > 1e-9:
+            raise ValidationError(
+                "Scenario.output.sample_rate",
+                f"must divide the controller's rate {rate:g} Hz "
+                f"(closed-loop runs record every n-th sample), got {self.output.sample_rate:g}",
+            )
+        # K*_CNS divides the offset (12): it must stay positive. A piece's lowest value is at
+        # least value − |amplitude| + min(0, slope · its length).
+        pieces = spec.stiffness.pieces
+        for i, p in enumerate(pieces):
+            end = pieces[i + 1].start if i + 1 < len(pieces) else self.duration
+            low = p.value - abs(p.amplitude) + min(0.0, p.slope * max(0.0, end - p.start))
+            if low <= 0:
+                raise ValidationError(
+                    "controller.stiffness",
+                    f"must stay > 0 [Nm/rad] over the run; piece {i} (from t = {p.start:g} s) can reach {low:g}",
+                )
+
+    @property
+    def resolved(self) -> bool:
+        """Whether the activations are concrete (nothing left for ``resolve_scenario`` to solve)."""
+        return not isinstance(self.activation, EquilibriumActivation)
+
+    @property
+    def load_mass(self) -> float:
+        """Total tip mass of the :class:`~antagonist.inputs.loads.LoadMass` loads [kg]."""
+        return total_load_mass(self.loads)
+
+    def replace(self, **changes) -> Scenario:
+        return dataclasses.replace(self, **changes)
