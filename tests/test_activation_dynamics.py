@@ -54,9 +54,9 @@ def test_fixed_step_agrees_with_the_reference_engine(calibrated):
     fixed = ag.simulate(sc)
     ref = ag.simulate(sc.replace(solver=ag.SolverOptions(engine="reference")))
     assert np.max(np.abs(fixed.a1 - ref.a1)) < 1e-6
-    # The lever ends on the lower stop (5000 Nm/rad), which a 1 ms step resolves coarsely;
-    # before it gets there the engines agree to rounding.
-    before = fixed.time < 1.5
+    # With no activation the lever falls onto the lower stop (5000 Nm/rad) at t = 0.19 s,
+    # which a 1 ms step resolves coarsely; before it gets there the engines agree closely.
+    before = fixed.time < 0.15
     assert np.max(np.abs(fixed.alpha[before] - ref.alpha[before])) < 1e-8
     assert np.max(np.abs(fixed.alpha - ref.alpha)) < 1e-4
 
