@@ -21,6 +21,7 @@ from antagonist.engine.simulate import simulate
 from antagonist.errors import AntagonistError, SimulationError, ValidationError
 from antagonist.inputs.loads import LoadMass, Obstacle, SineTorque, TipForce, TorquePulses, TorqueStep
 from antagonist.inputs.schedule import ActivationSchedule
+from antagonist.model.activation_dynamics import ActivationDynamics
 from antagonist.model.constants import MuscleConstants, PlantConstants
 from antagonist.model.equilibrium import (
     Equilibrium,
@@ -50,16 +51,19 @@ from antagonist.model.muscle import (
 from antagonist.model.parameters import JointParams, LimitParams, MuscleParams, PlantParams, replace_path
 from antagonist.model.presets import PRESETS, preset
 from antagonist.scenario.bundled import bundled_scenario, bundled_scenarios
-from antagonist.scenario.model import InitialState, OutputOptions, Scenario, SolverOptions
-from antagonist.scenario.toml import load_scenario
+from antagonist.scenario.model import EquilibriumActivation, InitialState, OutputOptions, Scenario, SolverOptions
+from antagonist.scenario.resolve import resolve_scenario
+from antagonist.scenario.toml import load_scenario, read_scenario
 
 __all__ = [
     "METRICS",
     "PRESETS",
+    "ActivationDynamics",
     "ActivationSchedule",
     "AntagonistError",
     "CalibrationResult",
     "Equilibrium",
+    "EquilibriumActivation",
     "InitialState",
     "JointParams",
     "LimitParams",
@@ -105,7 +109,9 @@ __all__ = [
     "net_torque",
     "potential_energy",
     "preset",
+    "read_scenario",
     "replace_path",
+    "resolve_scenario",
     "simulate",
     "solve_coactivation",
     "solve_equilibrium",

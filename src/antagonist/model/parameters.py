@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from antagonist.errors import ValidationError
+from antagonist.keypaths import parse_path
 from antagonist.model.activation_dynamics import ActivationDynamics
 from antagonist.model.constants import MuscleConstants, PlantConstants
 from antagonist.model.paper import TABLE_1, WORKING_RANGE
@@ -147,9 +148,15 @@ class PlantParams(Validated):
 
 
 def _split(path: str) -> list[str]:
-    parts = path.split(".")
-    if not path or any(not p for p in parts):
-        raise ValidationError(path or "<empty>", "is not a key path like 'extensor.v_max'")
+    """The names of a dotted key path (:mod:`antagonist.keypaths`); parameter records have no lists."""
+    if not isinstance(path, str) or not path:
+        raise ValidationError(str(path) or "<empty>", "is not a key path like 'extensor.v_max'")
+    try:
+        parts = parse_path(path)
+    except ValidationError:
+        raise ValidationError(path, "is not a key path like 'extensor.v_max'") from None
+    if any(isinstance(p, int) for p in parts):
+        raise ValidationError(path, "parameters have no list indices; use a path like 'extensor.v_max'")
     return parts
 
 

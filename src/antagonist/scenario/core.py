@@ -15,8 +15,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from antagonist.keypaths import flatten_keys, with_changes
 from antagonist.scenario import toml as _toml
-from antagonist.scenario.keypaths import flatten_keys, with_changes
 from antagonist.scenario.model import InitialState, OutputOptions, Scenario, SolverOptions
 from antagonist.scenario.resolve import resolve_scenario
 from antagonist.scenario.toml import load_scenario, read_scenario_file

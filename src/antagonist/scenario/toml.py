@@ -23,12 +23,12 @@ from typing import Any
 from antagonist.errors import ValidationError
 from antagonist.inputs.loads import LOAD_TYPES, Load
 from antagonist.inputs.schedule import ActivationSchedule
+from antagonist.keypaths import flatten_keys, with_changes
 from antagonist.model.activation_dynamics import ActivationDynamics
 from antagonist.model.parameters import PlantParams
 from antagonist.model.presets import PRESETS, preset
 from antagonist.scenario.bundled import resolve_file
 from antagonist.scenario.controller_table import controller_from_table
-from antagonist.scenario.keypaths import flatten_keys, with_changes
 from antagonist.scenario.model import EquilibriumActivation, InitialState, OutputOptions, Scenario, SolverOptions
 from antagonist.scenario.resolve import resolve_scenario
 from antagonist.scenario.tables import build, construct, list_of_tables, reject_unknown, require_table
