@@ -45,7 +45,8 @@ def test_step_response_matches_the_analytic_exponentials(calibrated):
     assert np.max(np.abs(a1[off] - expected_off)) < 1e-9
     assert np.all(a1[t < 0.5] == 0.0)
     assert np.array_equal(res.a2, a1)  # same law, same excitation
-    assert u1[(t >= 0.5) & (t < 1.5)].min() == 1.0 and u1[t >= 1.5].max() == 0.0
+    assert u1[(t >= 0.5) & (t < 1.5)].min() == 1.0
+    assert u1[t >= 1.5].max() == 0.0
     assert res.info["states"] == ["alpha", "omega", "a1", "a2"]
 
 
@@ -64,7 +65,8 @@ def test_fixed_step_agrees_with_the_reference_engine(calibrated):
 def test_activation_dynamics_off_is_the_paper_model(calibrated):
     sc = ag.load_scenario("scenarios/fig3-high.toml")
     off = ag.simulate(sc)
-    assert "u1" not in off.signals and off.info["states"] == ["alpha", "omega"]
+    assert "u1" not in off.signals
+    assert off.info["states"] == ["alpha", "omega"]
     # Very fast dynamics converge to the paper's instant activation.
     fast = ag.simulate(_with_dynamics(sc, tau_act=1e-4, tau_deact=1e-4).replace(solver=ag.SolverOptions(dt=1e-5)))
     assert np.max(np.abs(fast.alpha - off.alpha)) < 2e-3
