@@ -45,6 +45,7 @@ import numpy as np
 
 from antagonist._jit import array_kernel, kernel, loop_kernel
 from antagonist.errors import ValidationError
+from antagonist.inputs.drive import DriveSpec
 from antagonist.model.joint import joint_stiffness_kernel
 from antagonist.model.paper import TABLE_4
 from antagonist.validation import Bounds, Validated, param
@@ -225,7 +226,7 @@ class Reference(Validated):
 
 
 @dataclass(frozen=True)
-class ControllerSpec(Validated):
+class ControllerSpec(Validated, DriveSpec):
     """Everything the closed loop needs besides the plant: gains, options, references."""
 
     position: Reference = param(doc="position reference α*(t) [rad]")

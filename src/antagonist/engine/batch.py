@@ -22,6 +22,7 @@ from numba.typed import List
 
 from antagonist.control.controller import CONTROLLER_SIGNALS
 from antagonist.engine.fixed_step import run_fixed_step_kernel
+from antagonist.engine.drives import drive_kind
 from antagonist.engine.prepare import RunPlan, prepare
 from antagonist.engine.results import SIGNAL_UNITS
 from antagonist.engine.signals import load_signal_names, run_signals
@@ -175,6 +176,7 @@ def _check_signal_names(scenarios, names):
     common = set(BATCH_SIGNALS) | (set(SIGNAL_UNITS) - {"time"})
     for i, sc in enumerate(scenarios):
         known = common | set(load_signal_names([ld for ld in sc.loads if ld.rows(sc.plant.joint.length)]))
+        known |= set(drive_kind(sc.activation).signals) if sc.resolved else set()
         for name in names:
             if name not in known:
                 raise ValidationError(

@@ -15,13 +15,14 @@ import numpy as np
 
 from antagonist._jit import array_kernel
 from antagonist.errors import ValidationError
+from antagonist.inputs.drive import DriveSpec
 from antagonist.validation import UNIT_INTERVAL, Bounds, Validated, param
 
 __all__ = ["ActivationSchedule", "ScheduleDrive", "activation_kernel", "schedule_command", "schedule_sample"]
 
 
 @dataclass(frozen=True)
-class ActivationSchedule(Validated):
+class ActivationSchedule(Validated, DriveSpec):
     """Activations of the extensor (a1) and flexor (a2) over time.
 
     Parameters

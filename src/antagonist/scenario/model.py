@@ -21,8 +21,8 @@ from dataclasses import dataclass
 
 from antagonist.control.controller import ControllerSpec
 from antagonist.errors import ValidationError
+from antagonist.inputs.drive import DriveSpec
 from antagonist.inputs.loads import Load, total_load_mass
-from antagonist.inputs.schedule import ActivationSchedule
 from antagonist.model.parameters import PlantParams
 from antagonist.validation import UNIT_INTERVAL, Bounds, Validated, param
 
@@ -133,8 +133,9 @@ class Scenario(Validated):
 
     plant: PlantParams = param(doc="joint and muscles")
     duration: float = param(unit="s", doc="length of the run", bounds=Bounds(gt=0.0, le=1e5))
-    activation: ActivationSchedule | ControllerSpec | EquilibriumActivation = param(
-        doc="open-loop schedule, closed-loop controller, or an equilibrium still to be solved"
+    activation: DriveSpec | EquilibriumActivation = param(
+        doc="what drives the muscles: an open-loop schedule, a controller (or a registered drive of your own), "
+        "or an equilibrium still to be solved"
     )
     initial: InitialState = param(InitialState(), doc="state at t = 0")
     loads: tuple[Load, ...] = param((), doc="external loads")
