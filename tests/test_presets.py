@@ -22,3 +22,17 @@ def test_stored_calibration_is_what_the_fit_gives(paper, calibrated):
     assert ag.max_viscosity(calibrated)[0] == pytest.approx(CALIBRATION["targets"]["max_viscosity"], rel=1e-9)
     assert calibrated.extensor.v_max == calibrated.flexor.v_max == CALIBRATED_V_MAX
     assert calibrated.replace({"extensor.v_max": paper.extensor.v_max, "flexor.v_max": paper.flexor.v_max}) == paper
+
+
+def test_tip_mass_of_the_plant_equals_a_load_mass(calibrated):
+    # The tip mass is part of the plant; a scenario's `load_mass` load adds to it. Both
+    # spellings give the same run, bit for bit.
+    as_load = ag.load_scenario("scenarios/fig3-high.toml")
+    loads = tuple(ld for ld in as_load.loads if not isinstance(ld, ag.LoadMass))
+    in_plant = as_load.replace(plant=as_load.plant.replace({"tip_mass": 3.0}), loads=loads)
+    assert in_plant.load_mass == as_load.load_mass == 3.0
+    assert (ag.simulate(in_plant).alpha == ag.simulate(as_load).alpha).all()
+    heavy = calibrated.replace({"tip_mass": 3.0})
+    assert ag.gravity_torque(heavy, 0.0) == ag.gravity_torque(calibrated, 0.0, load_mass=3.0)
+    with pytest.raises(ag.ValidationError, match=r"^tip_mass: must be >= 0 \[kg\], got -1$"):
+        calibrated.replace({"tip_mass": -1.0})

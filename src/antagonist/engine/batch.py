@@ -207,7 +207,7 @@ def _run_chunk(chunk: list[RunPlan]):
         groups.setdefault(numba.typeof(p.run), []).append(j)
     for members in groups.values():
         group_codes = np.zeros(len(members), dtype=np.int64)
-        _run_many(
+        chunk[members[0]].engine._run_many(
             List([chunk[j].run for j in members]),
             np.array([chunk[j].kind.memory_size(chunk[j].scenario.activation) for j in members], dtype=np.int64),
             List([states[j] for j in members]),

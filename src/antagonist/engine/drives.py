@@ -63,6 +63,9 @@ class DriveKind:
         ``failure(spec, code, t, x, row) -> str``: the message for a non-zero code of ``sample``.
     switch_times : callable
         ``switch_times(spec) -> list`` of times where ``command`` jumps or kinks.
+    builtin : bool
+        True for the package's own kinds, whose compiled engines are cached on disk; the
+        engines for other kinds are compiled in memory (:mod:`antagonist.engine.uncached`).
     """
 
     name: str
@@ -76,6 +79,7 @@ class DriveKind:
     memory_size: Callable[[Any], int] = lambda spec: 0
     failure: Callable[[Any, int, float, np.ndarray, np.ndarray], str] | None = None
     switch_times: Callable[[Any], list] = lambda spec: []
+    builtin: bool = False
 
 
 #: Registered kinds, by spec type.
@@ -147,6 +151,7 @@ def _register_builtins() -> None:
         sample_rate=lambda spec, output_rate: output_rate,
         holds=False,
         switch_times=lambda spec: spec.switch_times(),
+        builtin=True,
     )
     controller = DriveKind(
         name="controller",
@@ -162,6 +167,7 @@ def _register_builtins() -> None:
             code, t, x[0], x[1], row, spec.options.activation_limit
         ),
         switch_times=lambda spec: spec.switch_times(),
+        builtin=True,
     )
     register_drive(schedule, schedule_command, schedule_sample)
     register_drive(controller, controller_command, controller_sample)

@@ -18,7 +18,7 @@ import numpy as np
 from antagonist.engine.drives import DriveKind, drive_kind
 from antagonist.engine.fixed_step import step_grid
 from antagonist.engine.system import SystemConstants
-from antagonist.inputs.loads import load_table
+from antagonist.inputs.loads import load_table, total_load_mass
 from antagonist.model.activation_dynamics import activation_states
 from antagonist.model.joint import joint_states
 from antagonist.model.states import StateLayout
@@ -70,6 +70,13 @@ class RunPlan:
     @property
     def sample_rate(self) -> float:
         return self.kind.sample_rate(self.scenario.activation, self.scenario.output.sample_rate)
+
+    @property
+    def engine(self):
+        """The compiled entry points for this run's drive (:func:`~antagonist.engine.uncached.engine_functions`)."""
+        from antagonist.engine.uncached import engine_functions
+
+        return engine_functions(self.kind.builtin)
 
     def new_memory(self) -> np.ndarray:
         """The drive's memory at t = 0 (zeros)."""
@@ -131,7 +138,7 @@ def prepare(scenario) -> RunPlan:
     plant = scenario.plant
     dynamics = plant.activation_dynamics
     system = SystemConstants(
-        plant=plant.constants(scenario.load_mass),
+        plant=plant.constants(total_load_mass(scenario.loads)),  # plus the plant's own tip mass
         activation=dynamics.constants(),
         activation_at=layout.slices["activation_dynamics"].start if dynamics.enabled else -1,
     )

@@ -11,9 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from antagonist.engine.fixed_step import sample_drive_kernel
 from antagonist.engine.prepare import RunPlan
-from antagonist.engine.system import system_rhs
 from antagonist.errors import SimulationError
 
 __all__ = ["run_reference"]
@@ -37,6 +35,7 @@ def run_reference(plan: RunPlan):
     n = samples.size
     holds = plan.kind.holds
     sc, drive, loads = run.system, run.drive, run.loads
+    sample_drive_kernel, system_rhs = plan.engine.sample_drive_kernel, plan.engine.system_rhs
     kwargs = {"method": opts.method, "rtol": opts.rtol, "atol": opts.atol}
     if opts.max_step is not None:
         kwargs["max_step"] = opts.max_step

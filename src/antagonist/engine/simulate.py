@@ -21,7 +21,6 @@ import time as _time
 
 import numpy as np
 
-from antagonist.engine.fixed_step import run_fixed_step_kernel
 from antagonist.engine.prepare import RunPlan, prepare
 from antagonist.engine.reference import run_reference
 from antagonist.engine.results import SIGNAL_UNITS, SimulationResult
@@ -43,7 +42,7 @@ def run_fixed(plan: RunPlan, states=None, excitations=None, control=None):
     excitations = np.empty((n, 2)) if excitations is None else excitations
     control = np.empty((n, len(plan.kind.signals))) if control is None else control
     fail = np.zeros(1 + m)
-    code = run_fixed_step_kernel(run, run.x0.copy(), plan.new_memory(), states, excitations, control, fail)
+    code = plan.engine.run_fixed_step_kernel(run, run.x0.copy(), plan.new_memory(), states, excitations, control, fail)
     return states, excitations, control, code, fail
 
 

@@ -116,13 +116,24 @@ class PlantParams(Validated):
     joint: JointParams = param(doc="lever, pulley and working range")
     extensor: MuscleParams = param(doc="muscle 1 (M1), lengthens as α grows")
     flexor: MuscleParams = param(doc="muscle 2 (M2), shortens as α grows")
+    tip_mass: float = param(
+        0.0,
+        unit="kg",
+        source="Table 3 (M_L; MODEL.md 5.1)",
+        doc="point mass M_L at the lever tip: adds M_L l² to the inertia and its weight to τ_G",
+        bounds=_NON_NEGATIVE,
+    )
     activation_dynamics: ActivationDynamics = param(
         ActivationDynamics(), doc="excitation -> activation of both muscles (off: a = u, as in the paper)"
     )
 
     def constants(self, load_mass: float = 0.0) -> PlantConstants:
-        """The kernel record for this plant with a point mass ``load_mass`` [kg] at the tip."""
-        m_l = check_number("load_mass", load_mass, _NON_NEGATIVE, "kg")
+        """The kernel record for this plant; ``load_mass`` [kg] is added to its :attr:`tip_mass`.
+
+        (``load_mass`` is the older spelling of a tip mass carried by a scenario's
+        :class:`~antagonist.LoadMass` load; both add up.)
+        """
+        m_l = self.tip_mass + check_number("load_mass", load_mass, _NON_NEGATIVE, "kg")
         j = self.joint
         g = j.g if j.gravity else 0.0
         return PlantConstants(

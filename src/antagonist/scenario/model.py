@@ -211,8 +211,8 @@ class Scenario(Validated):
 
     @property
     def load_mass(self) -> float:
-        """Total tip mass of the :class:`~antagonist.inputs.loads.LoadMass` loads [kg]."""
-        return total_load_mass(self.loads)
+        """Total tip mass [kg]: the plant's ``tip_mass`` plus any :class:`~antagonist.inputs.loads.LoadMass` loads."""
+        return self.plant.tip_mass + total_load_mass(self.loads)
 
     def replace(self, **changes) -> Scenario:
         return dataclasses.replace(self, **changes)
