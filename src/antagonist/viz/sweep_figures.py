@@ -1,18 +1,23 @@
-"""Figures of the built-in sweep analyses (``figure = "..."`` in a sweep file).
+"""Figures of sweeps: the generic one, and the built-in analyses (``figure = "..."`` in a sweep file).
 
-Each takes the sweep's Dataset and spec and draws; none computes physics. Each declares
-the axes and metrics it reads, and :func:`antagonist.experiments.sweep.sweep_from_dict` checks a sweep
-file against them, so a mismatch is an error when the file is read, not after the run.
+Each takes the sweep's Dataset and spec and draws; none computes physics. Each built-in
+figure declares the axes and metrics it reads, and
+:func:`antagonist.experiments.sweep.spec.sweep_from_dict` checks a sweep file against them,
+so a mismatch is an error when the file is read, not after the run.
 """
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable
 from typing import NamedTuple
 
+import numpy as np
+
+from antagonist._version import __version__
 from antagonist.viz.plotting import ALPHA_LABEL, K_LABEL, add_caption, pyplot
 
-__all__ = ["SWEEP_FIGURES", "SweepFigure"]
+__all__ = ["SWEEP_FIGURES", "SweepFigure", "plot_sweep"]
 
 
 class SweepFigure(NamedTuple):
@@ -21,6 +26,62 @@ class SweepFigure(NamedTuple):
     draw: Callable
     axes: tuple[str, ...]
     metrics: tuple[str, ...]
+
+
+def plot_sweep(ds, spec):
+    """The generic figure: each metric against the first axis, one line per value of the second;
+    a colour map over the first two axes when the second has more than 8 values."""
+    plt = pyplot()
+    metrics = [m.name for m in spec.metrics]
+    x_axis = spec.axes[0]
+    heat = spec.mode == "grid" and len(spec.axes) == 2 and len(spec.axes[1].values) > 8
+    fig, axes = plt.subplots(
+        len(metrics), 1, figsize=(7, (3.2 if heat else 2.6) * len(metrics)), squeeze=False, constrained_layout=True
+    )
+    for ax, name in zip(axes[:, 0], metrics, strict=True):
+        da = ds[name]
+        unit = da.attrs.get("units", "")
+        label = f"{name}" + (f" [{unit}]" if unit else " [-]")
+        if heat:
+            y_axis = spec.axes[1]
+            mesh = ax.pcolormesh(
+                ds[x_axis.name].values,
+                ds[y_axis.name].values,
+                da.transpose(y_axis.name, x_axis.name).values,
+                shading="nearest",
+                cmap="viridis",
+            )
+            fig.colorbar(mesh, ax=ax, label=label)
+            ax.set_ylabel(f"{y_axis.name}" + (f" [{y_axis.unit}]" if y_axis.unit else ""))
+        elif spec.mode == "zip" or len(spec.axes) == 1:
+            xs = ds[x_axis.name].values
+            order = np.argsort(xs) if not isinstance(xs[0], str) else np.arange(xs.size)
+            ax.plot(xs[order], da.values.reshape(-1)[order], "o-", ms=3)
+            ax.set_ylabel(label)
+        else:
+            other = [d for d in da.dims if d != x_axis.name]
+            flat = da.transpose(x_axis.name, *other).values.reshape(len(x_axis.values), -1)
+            combos = list(itertools.product(*(ds[d].values for d in other)))
+            for j in range(flat.shape[1]):
+                ax.plot(
+                    ds[x_axis.name].values,
+                    flat[:, j],
+                    "o-",
+                    ms=3,
+                    label=", ".join(f"{d} = {v}" for d, v in zip(other, combos[j], strict=True)),
+                )
+            if flat.shape[1] <= 8:
+                ax.legend(fontsize=7)
+            ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    axes[-1, 0].set_xlabel(f"{x_axis.name}" + (f" [{x_axis.unit}]" if x_axis.unit else ""))
+    axes[0, 0].set_title(spec.description or spec.name, fontsize=9)
+    add_caption(
+        fig,
+        f"Sweep '{spec.name}' on the base scenario '{spec.base_source}' (antagonist {__version__}); "
+        "NaN (blank) where a point failed: see the dataset's 'error' variable.",
+    )
+    return fig
 
 
 def _caption(fig, ds, note: str = ""):
