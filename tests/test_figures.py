@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import antagonist as ag
-from antagonist.viz import figures
+from antagonist.experiments import paper_figures as figures
 from antagonist.viz.plotting import save_figure
 
 

@@ -11,7 +11,6 @@ write byte-identical CSV files.
 
 from __future__ import annotations
 
-import dataclasses
 import time as _time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -24,22 +23,29 @@ from antagonist.analysis.calibration import max_stiffness, max_viscosity
 from antagonist.analysis.metrics import METRICS
 from antagonist.analysis.stability import linearize
 from antagonist.control.controller import GAIN_PRESETS, ControllerOptions
-from antagonist.engine.simulate import simulate
+from antagonist.experiments import paper_figures
+from antagonist.experiments.paper_figures import fig2b_stiffness
 from antagonist.experiments.report import Report
+from antagonist.experiments.runs import (
+    CASES,
+    FIG3_CASES,
+    SHIPPED_GAINS,
+    TABLE3_LOAD,
+    Runs,
+    closed_loop_scenario,
+    fig3_scenario,
+    reference_engine_check,
+)
 from antagonist.model.equilibrium import solve_equilibrium
 from antagonist.model.joint import joint_stiffness, joint_viscosity
 from antagonist.model.paper import TABLE_1, TABLE_2, TABLE_3
 from antagonist.model.presets import preset
-from antagonist.viz import figures
-from antagonist.viz.figures import FIG3_CASES, closed_loop_scenario, fig3_scenario, fig8_phases
+from antagonist.viz.figures import fig8_phases
 from antagonist.viz.plotting import ALPHA_LABEL, K_LABEL, TIME_LABEL, pyplot, save_figure
 
 __all__ = ["PARAMETER_SETS", "ReproductionResult", "reproduce"]
 
 PARAMETER_SETS = ("paper", "calibrated")
-SHIPPED_GAINS = "sample-sum"
-_CASES = ("low", "medium", "high")
-_LOAD = {"load_force": TABLE_3["load_force"], "load_mass": TABLE_3["load_mass"]}
 
 
 @dataclass
@@ -64,45 +70,6 @@ def write_columns(path: Path, columns: dict[str, np.ndarray]) -> Path:
     return path
 
 
-class _Run:
-    """The experiments, each simulated once and shared by figures, claims and the report."""
-
-    def __init__(self, params: tuple[str, ...]):
-        self.params = params
-        self._cache: dict = {}
-
-    def get(self, key, make):
-        if key not in self._cache:
-            self._cache[key] = make()
-        return self._cache[key]
-
-    def fig3(self, case, params):
-        return self.get(("fig3", case, params), lambda: simulate(fig3_scenario(case, params)))
-
-    def fig3_without_impulse(self, case, params):
-        def make():
-            sc = fig3_scenario(case, params)
-            return simulate(sc.replace(loads=tuple(ld for ld in sc.loads if ld.type_name != "torque_pulses")))
-
-        return self.get(("fig3-no-impulse", case, params), make)
-
-    def closed(self, name, params, gains=SHIPPED_GAINS, **options):
-        key = (name, params, gains, tuple(sorted(options.items())))
-
-        def make():
-            sc = closed_loop_scenario(name, params, gains)
-            if options:
-                spec = sc.activation
-                sc = sc.replace(
-                    activation=dataclasses.replace(spec, options=dataclasses.replace(spec.options, **options))
-                )
-            if name == "fig8":  # record every controller sample
-                sc = sc.replace(output=dataclasses.replace(sc.output, sample_rate=sc.activation.options.sample_rate))
-            return simulate(sc)
-
-        return self.get(key, make)
-
-
 # --------------------------------------------------------------------------------- claims
 
 
@@ -110,7 +77,7 @@ def _fmt(x, digits=3) -> str:
     return f"{x:.{digits}g}"
 
 
-def _claims(run: _Run) -> list[dict]:
+def _claims(run: Runs) -> list[dict]:
     """Every number and claim the paper states, with ours for each parameter set and a verdict."""
     rows = []
 
@@ -149,11 +116,11 @@ def _claims(run: _Run) -> list[dict]:
 
     add("Table 1", "B_max, max co-activation, low velocity", "4 Nms/rad", b_max)
 
-    for case in _CASES:
+    for case in CASES:
         a1, a2_paper = TABLE_3["cases"][case]
 
         def a2_eval(p, a1=a1, a2_paper=a2_paper):
-            eq = solve_equilibrium(preset(p), TABLE_3["alpha_star"], a1=a1, **_LOAD)
+            eq = solve_equilibrium(preset(p), TABLE_3["alpha_star"], a1=a1, **TABLE3_LOAD)
             d = eq.a2 - a2_paper
             return (
                 f"{eq.a2:.3f}",
@@ -165,9 +132,9 @@ def _claims(run: _Run) -> list[dict]:
 
     def stable_all(p):
         ok = []
-        for case in _CASES:
-            eq = solve_equilibrium(preset(p), TABLE_3["alpha_star"], a1=TABLE_3["cases"][case][0], **_LOAD)
-            ok.append(linearize(preset(p), eq.alpha, eq.a1, eq.a2, **_LOAD))
+        for case in CASES:
+            eq = solve_equilibrium(preset(p), TABLE_3["alpha_star"], a1=TABLE_3["cases"][case][0], **TABLE3_LOAD)
+            ok.append(linearize(preset(p), eq.alpha, eq.a1, eq.a2, **TABLE3_LOAD))
         zetas = ", ".join(f"{lin.damping_ratio:.3f}" for lin in ok)
         return (
             f"stable in all three (ζ = {zetas})",
@@ -182,7 +149,7 @@ def _claims(run: _Run) -> list[dict]:
         return float(np.sqrt(np.mean((res.alpha[m] - TABLE_3["alpha_star"]) ** 2)))
 
     def ordering(p):
-        r = [rms(run.fig3(c, p)) for c in _CASES]
+        r = [rms(run.fig3(c, p)) for c in CASES]
         return (
             f"RMS |α − α*| = {', '.join(_fmt(x) for x in r)} rad",
             r[0] > r[1] > r[2],
@@ -236,11 +203,10 @@ def _claims(run: _Run) -> list[dict]:
     add("Section 4", "high: the impulse produces a small perturbation", "small", small_perturbation)
 
     def jump(p):
-        _, data = figures.figure_2b(preset(p), p)
-        pyplot().close("all")
-        k = data["stiffness_a1"]
+        alpha, stiffness = fig2b_stiffness(preset(p))
+        k = stiffness[1.0]
         i = int(np.argmax(np.abs(np.diff(k))))
-        at = 0.5 * (data["alpha"][i] + data["alpha"][i + 1])
+        at = 0.5 * (alpha[i] + alpha[i + 1])
         return f"jump at α = {at:.3f} rad", abs(at - 0.8) < 0.05, "where M2 leaves its active force-length curve"
 
     add("Fig. 2b", "stiffness jumps near α ≈ 0.8 rad", "≈ 0.8 rad", jump)
@@ -351,7 +317,7 @@ def _fig_paper(out: Path, name: str, fig, data, caption: str, report_figs: list)
     return [*paths, out / f"{name}.csv"]
 
 
-def _ambiguity_figures(run: _Run, figdir: Path) -> list[tuple]:
+def _ambiguity_figures(run: Runs, figdir: Path) -> list[tuple]:
     """(file stem, figure, data, caption, section) for each ambiguity's effect."""
     plt = pyplot()
     items = []
@@ -359,9 +325,9 @@ def _ambiguity_figures(run: _Run, figdir: Path) -> list[tuple]:
 
     # Table 3: the load mass's weight.
     fig, ax = plt.subplots(figsize=(6.5, 3.6), constrained_layout=True)
-    a1s = np.array([TABLE_3["cases"][c][0] for c in _CASES])
-    printed = np.array([TABLE_3["cases"][c][1] for c in _CASES])
-    with_w = np.array([solve_equilibrium(preset("paper"), alpha_star, a1=a, **_LOAD).a2 for a in a1s])
+    a1s = np.array([TABLE_3["cases"][c][0] for c in CASES])
+    printed = np.array([TABLE_3["cases"][c][1] for c in CASES])
+    with_w = np.array([solve_equilibrium(preset("paper"), alpha_star, a1=a, **TABLE3_LOAD).a2 for a in a1s])
     without = np.array(
         [
             solve_equilibrium(preset("paper"), alpha_star, a1=a, load_force=TABLE_3["load_force"], load_mass=0.0).a2
@@ -584,7 +550,7 @@ def _ambiguity_figures(run: _Run, figdir: Path) -> list[tuple]:
     # Joint limits.
     fig, ax = plt.subplots(figsize=(6.5, 3.6), constrained_layout=True)
     sc = fig3_scenario("low", "paper")
-    free = simulate(sc.replace(plant=sc.plant.replace({"joint.limits.enabled": False})))
+    free = run.fig3_without_stops("low", "paper")
     stops = run.fig3("low", "paper")
     ax.plot(free.time, free.alpha, color="tab:red", lw=1.0, label="no stops")
     ax.plot(stops.time, stops.alpha, color="k", lw=1.0, label="hard stops (ours, default)")
@@ -700,7 +666,7 @@ def _ambiguities() -> list[tuple[str, str, str, str | None]]:
     ]
 
 
-def _write_report(out: Path, run: _Run, claims, paper_figs, ambiguity_figs, wall, engine_check) -> list[Path]:
+def _write_report(out: Path, run: Runs, claims, paper_figs, ambiguity_figs, wall, engine_check) -> list[Path]:
     rep = Report(f"Reproduction of the paper with antagonist {__version__}")
     rep.text(
         "Paper: *Physiologically based control laws featuring antagonistic muscle co-activation for stable "
@@ -786,7 +752,7 @@ def reproduce(
         figdir.mkdir(parents=True, exist_ok=True)
     except OSError as err:
         raise ValidationError("--out", f"cannot create the output directory ({err})") from None
-    run = _Run(choices[params])
+    run = Runs(choices[params])
     say = progress or (lambda _line: None)
     files: list[Path] = []
     paper_figs: list[tuple] = []
@@ -800,7 +766,7 @@ def reproduce(
                     _fig_paper(
                         figdir,
                         f"fig2a-{p}",
-                        *figures.figure_2a(plant, p),
+                        *paper_figures.figure_2a(plant, p),
                         f"Fig. 2a ({p}): normalised muscle forces over α at full activation.",
                         paper_figs,
                     )
@@ -814,7 +780,7 @@ def reproduce(
                     _fig_paper(
                         figdir,
                         f"fig2b-{p}",
-                        *figures.figure_2b(plant, p),
+                        *paper_figures.figure_2b(plant, p),
                         f"Fig. 2b ({p}): joint stiffness over α for co-activation 0.2 to 1.",
                         paper_figs,
                     )
@@ -829,7 +795,7 @@ def reproduce(
                         _fig_paper(
                             figdir,
                             f"fig3{letter}-{p}",
-                            *figures.figure_3(case, p, result=run.fig3(case, p)),
+                            *paper_figures.figure_3(case, p, result=run.fig3(case, p)),
                             f"Fig. 3{letter} ({p}): {case} co-activation; α(t), K(t) and the phase portrait.",
                             paper_figs,
                         )
@@ -843,7 +809,7 @@ def reproduce(
                     _fig_paper(
                         figdir,
                         f"fig7a-{p}",
-                        *figures.figure_7a(p, SHIPPED_GAINS, run.closed("fig7", p)),
+                        *paper_figures.figure_7a(p, SHIPPED_GAINS, run.closed("fig7", p)),
                         f"Fig. 7a ({p}): position and stiffness under a 4 rad/s load; K* doubles at 3 s.",
                         paper_figs,
                     )
@@ -857,7 +823,7 @@ def reproduce(
                     _fig_paper(
                         figdir,
                         f"fig7b-{p}",
-                        *figures.figure_7b(p, SHIPPED_GAINS, run.closed("fig7", p)),
+                        *paper_figures.figure_7b(p, SHIPPED_GAINS, run.closed("fig7", p)),
                         f"Fig. 7b ({p}): the activations of Fig. 7a.",
                         paper_figs,
                     )
@@ -873,7 +839,7 @@ def reproduce(
                         _fig_paper(
                             figdir,
                             f"fig8-{p}{tag}",
-                            *figures.figure_8(p, gains, run.closed("fig8", p, gains)),
+                            *paper_figures.figure_8(p, gains, run.closed("fig8", p, gains)),
                             f"Fig. 8 ({p}, gains '{gains}'): compliance adaptation under different perturbations.",
                             paper_figs,
                         )
@@ -893,7 +859,7 @@ def reproduce(
     steps.append(("the ambiguities' effects", draw_ambiguities))
     engine_note: list[str] = []
     if check_reference:
-        steps.append(("reference engine check", lambda: engine_note.append(_engine_check())))
+        steps.append(("reference engine check", lambda: engine_note.append(reference_engine_check())))
     for i, (label, fn) in enumerate(steps, 1):
         t0 = _time.perf_counter()
         fn()
@@ -902,20 +868,3 @@ def reproduce(
     files += _write_report(out, run, claims, paper_figs, ambiguity, wall, engine_note[0] if engine_note else "")
     say(f"wrote {len(files)} files to {out} in {_time.perf_counter() - started:.1f} s")
     return ReproductionResult(out=out, files=files, claims=claims, wall_time=_time.perf_counter() - started)
-
-
-def _engine_check() -> str:
-    from antagonist.scenario.core import SolverOptions
-
-    parts = []
-    for label, sc in (
-        ("Fig. 3c", fig3_scenario("high", "calibrated")),
-        ("Fig. 7", closed_loop_scenario("fig7", "calibrated")),
-    ):
-        fixed = simulate(sc)
-        ref = simulate(sc.replace(solver=SolverOptions(engine="reference")))
-        parts.append(f"{label}: max |α_fixed − α_reference| = {np.abs(fixed.alpha - ref.alpha).max():.1e} rad")
-    return (
-        "figures use the compiled fixed-step engine; against the reference engine (solve_ivp, DOP853, "
-        "rtol = atol = 1e-10): " + "; ".join(parts) + "."
-    )

@@ -1,21 +1,15 @@
-"""The paper's figures, made from the library's own functions.
+"""The paper's figures (Figs. 2a, 2b, 3, 7a, 7b and 8), drawn from computed data.
 
-Each ``figure_*`` function computes its data with the physics and simulation API, draws
-with :mod:`antagonist.viz.plotting`, and returns ``(figure, data)`` where ``data`` is a dict of
-equal-length columns (written as CSV beside the figure by the reproduction). Every
-figure carries a caption line naming the parameter set and the conventions used.
+Each ``draw_*`` function takes what :mod:`antagonist.experiments.paper_figures` computed
+(curves over α, a run, a phase portrait) and returns the figure; none simulates or
+solves anything. Every figure carries a caption line naming the parameter set and the
+conventions used.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from antagonist.analysis.phase import scenario_phase_portrait
-from antagonist.engine.simulate import simulate
-from antagonist.inputs.loads import constant_tip_force
-from antagonist.model.joint import joint_stiffness, muscle_forces
-from antagonist.scenario.bundled import bundled_scenario
-from antagonist.scenario.core import load_scenario
 from antagonist.viz.plotting import (
     ALPHA_LABEL,
     K_LABEL,
@@ -31,20 +25,19 @@ from antagonist.viz.plotting import (
 )
 
 __all__ = [
-    "FIG3_CASES",
+    "CONVENTIONS",
     "closed_loop_scenario",
-    "fig3_scenario",
-    "figure_2a",
-    "figure_2b",
-    "figure_3",
-    "figure_7a",
-    "figure_7b",
+    "control_columns",
+    "draw_fig2a",
+    "draw_fig2b",
+    "draw_fig3",
+    "draw_fig7a",
+    "draw_fig7b",
+    "draw_fig8",
+    "fig8_phases",
     "figure_8",
     "plant_caption",
 ]
-
-#: Fig. 3 panel letter -> activation case of Table 3.
-FIG3_CASES = {"a": "low", "b": "medium", "c": "high"}
 
 CONVENTIONS = "α = 0 horizontal, α > 0 flexion; τ_L > 0 pushes the lever down."
 
@@ -62,23 +55,22 @@ def _break_jumps(x, y, tol):
     return np.insert(x, jump + 1, np.nan), np.insert(y, jump + 1, np.nan)
 
 
-def figure_2a(plant, label: str = "paper"):
+def draw_fig2a(alpha, forces, passive, *, plant, label: str):
     """Fig. 2a: normalised muscle forces over the joint angle at a1 = a2 = 1, ω = 0.
 
-    M1 (black) and M2 (grey) are both plotted against α; M2's curve is the mirror image
-    of its force-length curve because ΔL_2 = L_off,2 − r α (eq. 1). Dashed verticals at
-    α_min, 0 and α_max mark the contributions at three joint positions.
+    ``forces`` and ``passive`` are the (extensor, flexor) forces over ``alpha`` divided by
+    their F_max, at full activation and their passive parts. M1 (black) and M2 (grey) are
+    both plotted against α; M2's curve is the mirror image of its force-length curve
+    because ΔL_2 = L_off,2 − r α (eq. 1). Dashed verticals at α_min, 0 and α_max mark the
+    contributions at three joint positions.
     """
     plt = pyplot()
-    alpha = np.linspace(-np.pi / 2, np.pi / 2, 1201)
-    f1, f2 = muscle_forces(plant, alpha, 0.0, 1.0, 1.0)
-    f1p, f2p = muscle_forces(plant, alpha, 0.0, 0.0, 0.0)
-    n1, n2 = f1 / plant.extensor.f_max, f2 / plant.flexor.f_max
+    n1, n2 = forces
     fig, ax = plt.subplots(figsize=(6.5, 4.2), constrained_layout=True)
     ax.plot(alpha, n1, color="k", lw=1.6, label="M1 (extensor), a1 = 1")
     ax.plot(alpha, n2, color="0.55", lw=1.6, label="M2 (flexor), a2 = 1")
-    ax.plot(alpha, f1p / plant.extensor.f_max, color="k", lw=0.8, ls=":", label="M1 passive part")
-    ax.plot(alpha, f2p / plant.flexor.f_max, color="0.55", lw=0.8, ls=":", label="M2 passive part")
+    ax.plot(alpha, passive[0], color="k", lw=0.8, ls=":", label="M1 passive part")
+    ax.plot(alpha, passive[1], color="0.55", lw=0.8, ls=":", label="M2 passive part")
     j = plant.joint
     ax.axvspan(j.alpha_min, j.alpha_max, color="tab:blue", alpha=0.06, label="working range")
     for x in (j.alpha_min, 0.0, j.alpha_max):
@@ -93,27 +85,20 @@ def figure_2a(plant, label: str = "paper"):
     ax.set_title("Fig. 2a: muscle forces at full activation, ω = 0", fontsize=10)
     ax.grid(alpha=0.3)
     add_caption(fig, plant_caption(plant, label) + " " + CONVENTIONS)
-    data = {"alpha": alpha, "force_extensor_normalised": n1, "force_flexor_normalised": n2}
-    return fig, data
+    return fig
 
 
-FIG2B_LEVELS = (0.2, 0.4, 0.6, 0.8, 1.0)
+def draw_fig2b(alpha, stiffness, *, plant, label: str):
+    """Fig. 2b: stiffness K (9) over α, one line per co-activation level a1 = a2, ω = 0.
 
-
-def figure_2b(plant, label: str = "paper"):
-    """Fig. 2b: stiffness K (9) over α for co-activation a1 = a2 in 0.2 ... 1.0, ω = 0.
-
-    The range runs to 1.0 rad to show the jump near 0.83 rad where M2 leaves its active
-    force-length curve; maximal co-activation is black.
+    ``stiffness`` maps each level to K over ``alpha``. A range up to 1.0 rad shows the
+    jump near 0.83 rad where M2 leaves its active force-length curve; maximal
+    co-activation is black.
     """
     plt = pyplot()
     j = plant.joint
-    alpha = np.linspace(j.alpha_min, 1.0, 2001)
     fig, ax = plt.subplots(figsize=(6.5, 4.2), constrained_layout=True)
-    data = {"alpha": alpha}
-    for level in FIG2B_LEVELS:
-        k = joint_stiffness(plant, alpha, 0.0, level, level)
-        data[f"stiffness_a{level:g}"] = k
+    for level, k in stiffness.items():
         x, y = _break_jumps(alpha, k, tol=1.0)
         grey = "k" if level == 1.0 else str(0.75 - 0.6 * level)
         ax.plot(x, y, color=grey, lw=1.8 if level == 1.0 else 1.1, label=f"a1 = a2 = {level:g}")
@@ -125,34 +110,25 @@ def figure_2b(plant, label: str = "paper"):
     ax.set_title("Fig. 2b: joint stiffness under co-activation, ω = 0", fontsize=10)
     ax.grid(alpha=0.3)
     add_caption(fig, plant_caption(plant, label) + " " + CONVENTIONS)
-    return fig, data
+    return fig
 
 
-def fig3_scenario(case: str, params: str = "calibrated"):
-    """The shipped scenario of Fig. 3 for ``case`` ('low', 'medium' or 'high')."""
-    return load_scenario(bundled_scenario(f"fig3-{case}"), params=params)
-
-
-def figure_3(case: str, params: str = "calibrated", result=None):
+def draw_fig3(res, portrait, *, case: str, letter: str, tip_force: float):
     """Fig. 3a/b/c: α(t) and K(t) (top) and the phase portrait with the trajectory (bottom).
 
     Parameters
     ----------
-    case : {'low', 'medium', 'high'}
-    params : str
-        Parameter preset.
-    result : SimulationResult, optional
-        A run of the case's scenario to draw (simulated if not given).
+    res : SimulationResult
+        A run of the case's scenario.
+    portrait : PhasePortrait
+        The vector field around the trajectory (constant loads).
+    case, letter : str
+        The activation case ('low', 'medium', 'high') and its panel letter, for the title.
+    tip_force : float
+        The constant tip force of the scenario [N], for the caption.
     """
     plt = pyplot()
-    scenario = fig3_scenario(case, params) if result is None else result.scenario
-    res = simulate(scenario) if result is None else result
-    letter = next(k for k, v in FIG3_CASES.items() if v == case)
-    lo = min(scenario.plant.joint.alpha_min, float(res.alpha.min())) - 0.1
-    hi = max(scenario.plant.joint.alpha_max, float(res.alpha.max())) + 0.1
-    w = max(8.0, float(np.abs(res.omega).max()) * 1.1)
-    portrait = scenario_phase_portrait(scenario, alpha_range=(lo, hi), omega_range=(-w, w), n=(29, 29))
-
+    scenario = res.scenario
     fig, (ax_t, ax_p) = plt.subplots(
         2, 1, figsize=(6.2, 7.6), constrained_layout=True, gridspec_kw={"height_ratios": [1, 1.3]}
     )
@@ -181,7 +157,6 @@ def figure_3(case: str, params: str = "calibrated", result=None):
     ax_p.set_title(
         f"vector field (constant loads) and trajectory from ({start.alpha:g} rad, {start.omega:g} rad/s)", fontsize=9
     )
-    force = constant_tip_force(scenario.loads, scenario.plant.joint.length)
     pulses = [ld for ld in scenario.loads if ld.type_name == "torque_pulses"]
     impulse = "".join(
         f" impulse τ_L = {p.amplitude:g} Nm for {p.duration * 1e3:g} ms at t = "
@@ -192,18 +167,12 @@ def figure_3(case: str, params: str = "calibrated", result=None):
     add_caption(
         fig,
         plant_caption(scenario.plant, scenario.params_label)
-        + f" α* = {scenario.alpha_star:g} rad, F_L = {force:g} N, M_L = {scenario.load_mass:g} kg;"
+        + f" α* = {scenario.alpha_star:g} rad, F_L = {tip_force:g} N, M_L = {scenario.load_mass:g} kg;"
         + impulse
         + " "
         + CONVENTIONS,
     )
-    data = {"time": res.time, "alpha": res.alpha, "omega": res.omega, "stiffness": res.stiffness}
-    return fig, data
-
-
-def closed_loop_scenario(name: str, params: str = "calibrated", gains: str = "sample-sum"):
-    """The shipped scenario ``fig7`` or ``fig8`` with the given plant and gain presets."""
-    return load_scenario(bundled_scenario(name), params=params, gains=gains)
+    return fig
 
 
 def _controller_caption(scenario) -> str:
@@ -217,7 +186,8 @@ def _controller_caption(scenario) -> str:
     )
 
 
-def _control_data(res) -> dict:
+def control_columns(res) -> dict:
+    """The signals Figs. 7 and 8 show, as equal-length columns (the numbers behind the figures)."""
     names = (
         "alpha",
         "reference",
@@ -236,10 +206,9 @@ def _control_data(res) -> dict:
     return {"time": res.time, **{n: res[n] for n in names}}
 
 
-def figure_7a(params: str = "calibrated", gains: str = "sample-sum", result=None):
-    """Fig. 7a: α with its references, K* and K_comp, and the sinusoidal load."""
+def draw_fig7a(res):
+    """Fig. 7a from a run of the Fig. 7 scenario: α with its references, K* and K_comp, and the sinusoidal load."""
     plt = pyplot()
-    res = simulate(closed_loop_scenario("fig7", params, gains)) if result is None else result
     fig, axes = plt.subplots(
         3, 1, sharex=True, figsize=(7.5, 7.0), constrained_layout=True, gridspec_kw={"height_ratios": [1.3, 1.1, 0.7]}
     )
@@ -251,19 +220,19 @@ def figure_7a(params: str = "calibrated", gains: str = "sample-sum", result=None
         "Fig. 7a: position/stiffness control under a 2 Nm, 4 rad/s load (K*_CNS: 5 -> 10 Nm/rad at t = 3 s)", fontsize=9
     )
     add_caption(fig, _controller_caption(res.scenario))
-    return fig, _control_data(res)
+    return fig
 
 
-def figure_7b(params: str = "calibrated", gains: str = "sample-sum", result=None):
-    """Fig. 7b: the position activations a_α1, a_α2 (one muscle at a time) and the co-activation a_K."""
+def draw_fig7b(res):
+    """Fig. 7b from a run of the Fig. 7 scenario: the position activations a_α1, a_α2 (one muscle
+    at a time) and the co-activation a_K."""
     plt = pyplot()
-    res = simulate(closed_loop_scenario("fig7", params, gains)) if result is None else result
     fig, ax = plt.subplots(figsize=(7.5, 3.6), constrained_layout=True)
     plot_activations(res, ax, totals=True)
     ax.set_xlabel(TIME_LABEL)
     ax.set_title("Fig. 7b: reciprocal activation (a_α,1 or a_α,2) and co-activation a_K", fontsize=9)
     add_caption(fig, _controller_caption(res.scenario))
-    return fig, _control_data(res)
+    return fig
 
 
 def fig8_phases(scenario) -> dict:
@@ -298,10 +267,9 @@ def _fig8_shading(scenario) -> list[tuple[float, float, str]]:
     return shading
 
 
-def figure_8(params: str = "calibrated", gains: str = "sample-sum", result=None):
-    """Fig. 8: the Fig. 7 panels over 20 s, with the perturbation phases shaded."""
+def draw_fig8(res):
+    """Fig. 8 from a run of the Fig. 8 scenario: the Fig. 7 panels over 20 s, with the perturbation phases shaded."""
     plt = pyplot()
-    res = simulate(closed_loop_scenario("fig8", params, gains)) if result is None else result
     fig, axes = plt.subplots(
         4,
         1,
@@ -326,4 +294,34 @@ def figure_8(params: str = "calibrated", gains: str = "sample-sum", result=None)
         else ""
     )
     add_caption(fig, _controller_caption(res.scenario) + obstacle)
-    return fig, _control_data(res)
+    return fig
+
+
+# ------------------------------------------------------------------------- former names
+# Callers of the module before it only drew (tests/test_controller.py among them) import
+# these. The scenario helpers live in antagonist.experiments.runs, the figures computed and
+# drawn in antagonist.experiments.paper_figures; viz does not import experiments.
+
+
+def closed_loop_scenario(name: str, params: str = "calibrated", gains: str = "sample-sum"):
+    """The shipped scenario ``fig7`` or ``fig8`` with the given plant and gain presets.
+
+    The same as :func:`antagonist.experiments.runs.closed_loop_scenario`.
+    """
+    from antagonist.scenario.bundled import bundled_scenario
+    from antagonist.scenario.core import load_scenario
+
+    return load_scenario(bundled_scenario(name), params=params, gains=gains)
+
+
+def figure_8(params: str | None = None, gains: str | None = None, result=None):
+    """Fig. 8 drawn from ``result``, a run of the Fig. 8 scenario: ``(figure, columns)``.
+
+    ``params`` and ``gains`` are ignored (the run carries its presets); drawing needs the
+    run, which :func:`antagonist.experiments.paper_figures.figure_8` simulates when not given.
+    """
+    if result is None:
+        raise TypeError(
+            "figure_8 draws a computed run: pass result= (antagonist.experiments.paper_figures.figure_8 simulates one)"
+        )
+    return draw_fig8(result), control_columns(result)
