@@ -19,12 +19,10 @@ from pathlib import Path
 import numpy as np
 
 from antagonist._version import __version__
-from antagonist.analysis.calibration import max_stiffness, max_viscosity
-from antagonist.analysis.metrics import METRICS
-from antagonist.analysis.stability import linearize
+from antagonist.analysis.calibration import max_viscosity
 from antagonist.control.controller import GAIN_PRESETS, ControllerOptions
 from antagonist.experiments import paper_figures
-from antagonist.experiments.paper_figures import fig2b_stiffness
+from antagonist.experiments.claims import paper_claims
 from antagonist.experiments.report import Report
 from antagonist.experiments.runs import (
     CASES,
@@ -37,7 +35,7 @@ from antagonist.experiments.runs import (
     reference_engine_check,
 )
 from antagonist.model.equilibrium import solve_equilibrium
-from antagonist.model.joint import joint_stiffness, joint_viscosity
+from antagonist.model.joint import joint_viscosity
 from antagonist.model.paper import TABLE_1, TABLE_2, TABLE_3
 from antagonist.model.presets import preset
 from antagonist.viz.figures import fig8_phases
@@ -68,243 +66,6 @@ def write_columns(path: Path, columns: dict[str, np.ndarray]) -> Path:
         np.savetxt(fh, data, delimiter=",", fmt="%.12g")
     tmp.replace(path)
     return path
-
-
-# --------------------------------------------------------------------------------- claims
-
-
-def _fmt(x, digits=3) -> str:
-    return f"{x:.{digits}g}"
-
-
-def _claims(run: Runs) -> list[dict]:
-    """Every number and claim the paper states, with ours for each parameter set and a verdict."""
-    rows = []
-
-    def add(section, quantity, paper, evaluate):
-        row = {"section": section, "quantity": quantity, "paper": paper, "ours": {}, "verdict": {}, "reason": {}}
-        for p in run.params:
-            value, ok, reason = evaluate(p)
-            row["ours"][p], row["verdict"][p], row["reason"][p] = value, "agrees" if ok else "differs", reason
-        rows.append(row)
-
-    def k_max(p):
-        plant = preset(p)
-        k, at = max_stiffness(plant)
-        rel = k / TABLE_1["K_max"] - 1
-        wide = np.linspace(-np.pi / 2, np.pi / 2, 200_001)
-        k_wide = joint_stiffness(plant, wide, 0.0, 1.0, 1.0)
-        i = int(np.nanargmax(k_wide))
-        return (
-            f"{k:.1f} Nm/rad at α = {at:.3f} rad",
-            abs(rel) <= 0.02,
-            f"{100 * rel:+.1f} %; not traced to a misprint (over [−π/2, π/2] the largest K is "
-            f"{k_wide[i]:.1f} at {wide[i]:.3f} rad, outside the working range)",
-        )
-
-    add("Table 1", "K_max, max co-activation, low velocity", "35 Nm/rad", k_max)
-
-    def b_max(p):
-        b, at = max_viscosity(preset(p))
-        ok = abs(b / TABLE_1["B_max"] - 1) <= 0.02
-        reason = (
-            "V_max fitted to this value (the calibrated preset)"
-            if p == "calibrated"
-            else f"{TABLE_1['B_max'] / b:.1f}× lower: the printed V_max = 150 m/s (MODEL.md 5.2)"
-        )
-        return f"{b:.3g} Nms/rad at α = {at:.3f} rad", ok, reason
-
-    add("Table 1", "B_max, max co-activation, low velocity", "4 Nms/rad", b_max)
-
-    for case in CASES:
-        a1, a2_paper = TABLE_3["cases"][case]
-
-        def a2_eval(p, a1=a1, a2_paper=a2_paper):
-            eq = solve_equilibrium(preset(p), TABLE_3["alpha_star"], a1=a1, **TABLE3_LOAD)
-            d = eq.a2 - a2_paper
-            return (
-                f"{eq.a2:.3f}",
-                eq.feasible and abs(d) <= 0.01,
-                f"{d:+.3f}: the paper rounds; needs the load mass's weight in τ_G (MODEL.md 5.1)",
-            )
-
-        add("Table 3", f"a2 for a1 = {a1:g} ({case})", f"{a2_paper:g}", a2_eval)
-
-    def stable_all(p):
-        ok = []
-        for case in CASES:
-            eq = solve_equilibrium(preset(p), TABLE_3["alpha_star"], a1=TABLE_3["cases"][case][0], **TABLE3_LOAD)
-            ok.append(linearize(preset(p), eq.alpha, eq.a1, eq.a2, **TABLE3_LOAD))
-        zetas = ", ".join(f"{lin.damping_ratio:.3f}" for lin in ok)
-        return (
-            f"stable in all three (ζ = {zetas})",
-            all(lin.stable for lin in ok),
-            "linearisation at α* (both one-sided Jacobians)",
-        )
-
-    add("Section 4", "α* is a stable equilibrium in all analysed cases", "stable", stable_all)
-
-    def rms(res, lo=0.0, hi=5.0):
-        m = (res.time >= lo) & (res.time <= hi)
-        return float(np.sqrt(np.mean((res.alpha[m] - TABLE_3["alpha_star"]) ** 2)))
-
-    def ordering(p):
-        r = [rms(run.fig3(c, p)) for c in CASES]
-        return (
-            f"RMS |α − α*| = {', '.join(_fmt(x) for x in r)} rad",
-            r[0] > r[1] > r[2],
-            "low > medium > high over the 5 s" if r[0] > r[1] > r[2] else "order broken",
-        )
-
-    add("Section 4", "oscillations decrease with co-activation (Fig. 3a-c)", "low > medium > high", ordering)
-
-    def peak(res, lo, hi):
-        m = (res.time >= lo) & (res.time < hi)
-        return float(np.abs(res.alpha[m] - TABLE_3["alpha_star"]).max())
-
-    def low_impulse(p):
-        # Against the same run without the impulse: are the oscillations after t = 2 s larger?
-        res, free = run.fig3("low", p), run.fig3_without_impulse("low", p)
-        with_i, without = peak(res, 2.0, 5.0), peak(free, 2.0, 5.0)
-        return (
-            f"peak |α − α*| after 2 s: {with_i:.3f} rad with the impulse, {without:.3f} without",
-            with_i > without,
-            "against the same run without the impulse",
-        )
-
-    add("Section 4", "low: the impulse makes the oscillations higher", "higher", low_impulse)
-
-    def medium_impulse(p):
-        lo, med = peak(run.fig3("low", p), 2.0, 5.0), peak(run.fig3("medium", p), 2.0, 5.0)
-        return (f"max |α − α*| after 2 s: {med:.3f} rad (low: {lo:.3f})", med < lo, "medium against low")
-
-    add("Section 4", "medium: the impulse has a slighter effect", "slighter than low", medium_impulse)
-
-    def settles(p):
-        res = run.fig3("high", p)
-        phase = res.summary().phases[0]
-        ok = phase.settled_at is not None and phase.settled_at < TABLE_3["impulse_time"]
-        text = f"within ±0.02 rad from t = {phase.settled_at:.2f} s" if ok else "not settled by t = 2 s"
-        zeta = METRICS["damping_ratio_linear"].compute(res.scenario)
-        reason = (
-            f"linearised damping ratio {zeta:.2f}"
-            if ok
-            else f"barely damped (linearised ζ = {zeta:.3f}): still swinging {res.summary().final_swing:.2f} rad "
-            f"p-p over the last {res.summary().final_swing_window:g} s"
-        )
-        return text, ok, reason
-
-    add("Section 4", "high: reaches the equilibrium after 2 s", "settled by 2 s", settles)
-
-    def small_perturbation(p):
-        d = peak(run.fig3("high", p), 2.0, 5.0)
-        return f"max |α − α*| after 2 s: {d:.3f} rad", d < 0.1, "small: below 0.1 rad"
-
-    add("Section 4", "high: the impulse produces a small perturbation", "small", small_perturbation)
-
-    def jump(p):
-        alpha, stiffness = fig2b_stiffness(preset(p))
-        k = stiffness[1.0]
-        i = int(np.argmax(np.abs(np.diff(k))))
-        at = 0.5 * (alpha[i] + alpha[i + 1])
-        return f"jump at α = {at:.3f} rad", abs(at - 0.8) < 0.05, "where M2 leaves its active force-length curve"
-
-    add("Fig. 2b", "stiffness jumps near α ≈ 0.8 rad", "≈ 0.8 rad", jump)
-
-    for gains in (SHIPPED_GAINS, "paper"):
-        tag = "" if gains == SHIPPED_GAINS else " (literal c_S = 0.25)"
-
-        def one_muscle(p, gains=gains):
-            res = run.closed("fig7", p, gains)
-            both = int(np.count_nonzero((res.a_alpha1 > 0) & (res.a_alpha2 > 0)))
-            return f"{both} samples with both > 0", both == 0, "reciprocal inhibition (15)"
-
-        if gains == SHIPPED_GAINS:
-            add("Section 6.1", "the position controller activates one muscle at a time", "one at a time", one_muscle)
-
-            def summed(p):
-                res = run.closed("fig7", p)
-                err = max(
-                    np.abs(res.a1 - np.clip(res.a_alpha1 + res.a_k, 0, 1)).max(),
-                    np.abs(res.a2 - np.clip(res.a_alpha2 + res.a_k, 0, 1)).max(),
-                )
-                return f"max |a_i − sat(a_αi + a_K)| = {err:.0e}", err == 0, "the Renshaw cell sums and saturates"
-
-            add("Section 6.1", "both muscles receive a_K; a_i = a_αi + a_K", "sum", summed)
-
-        def adapts7(p, gains=gains):
-            res = run.closed("fig7", p, gains)
-            k_s = float(res.k_star_s.max())
-            return (
-                f"K*_S up to {k_s:.3g} Nm/rad",
-                k_s > 0.5,
-                ("visible rise of K* under the load" if k_s > 0.5 else "invisible: K*_S < 0.01 (MODEL.md 5.3)"),
-            )
-
-        add("Section 6.1", "the adaptive block raises K* while the error is large" + tag, "K* rises", adapts7)
-
-        def reduced(p, gains=gains):
-            res = run.closed("fig7", p, gains)
-            t = res.time
-            before = np.ptp(res.alpha[(t >= 3.0 - np.pi / 2) & (t < 3.0)])
-            after = np.ptp(res.alpha[t >= 6.0 - np.pi / 2])
-            return (
-                f"α peak-to-peak {before:.3f} → {after:.3f} rad",
-                after < before,
-                "over one load period before and after K* doubles",
-            )
-
-        add("Section 6.1", "doubling K* reduces the load's effect on α" + tag, "reduced", reduced)
-
-        def kmax(res, lo, hi):
-            m = (res.time >= lo) & (res.time < hi)
-            return float(res.k_star[m].max())
-
-        def k_cns(res, t):
-            return float(res.scenario.activation.stiffness(t))
-
-        def collision(p, gains=gains):
-            res = run.closed("fig8", p, gains)
-            start, stop, _ = fig8_phases(res.scenario)["collision"]
-            k = kmax(res, start, stop)
-            later = stop + 1.0
-            back = float(res.k_star[np.searchsorted(res.time, later)])
-            rises = k > 4.0 / 3.0 * k_cns(res, start)  # "rises": a third above the set-point
-            return (
-                f"max K* {k:.3g} Nm/rad, {back:.3g} at t = {later:g} s",
-                rises and back == k_cns(res, later),
-                f"rises in contact, K*_CNS = {k_cns(res, later):g} after"
-                if rises
-                else "no visible rise (MODEL.md 5.3)",
-            )
-
-        add("Section 6.2", "K* rises at the collision and returns to K*_CNS" + tag, "rises, returns", collision)
-
-        def frequency(p, gains=gains):
-            res = run.closed("fig8", p, gains)
-            (a, b, f_low), (c, d, f_high) = fig8_phases(res.scenario)["sine"]
-            low, high = kmax(res, a, b), kmax(res, c, d)
-            return (
-                f"max K* {low:.3g} ({f_low:g} rad/s) vs {high:.3g} Nm/rad ({f_high:g} rad/s)",
-                high > 2 * low,
-                "compliant at low, stiff at high frequency" if high > 2 * low else "no contrast",
-            )
-
-        add("Section 6.2", "K* stays low at 4 rad/s and rises at 40 rad/s" + tag, "low / high", frequency)
-
-        def pulses(p, gains=gains):
-            res = run.closed("fig8", p, gains)
-            starts = fig8_phases(res.scenario)["pulses"]
-            ks = [kmax(res, s, s + 0.2) for s in starts]
-            before = k_cns(res, starts[0])
-            return (
-                "max K* " + ", ".join(f"{k:.3g}" for k in ks) + " Nm/rad",
-                min(ks) > 4.0 / 3.0 * before,
-                f"K*_CNS = {before:g} before each pulse",
-            )
-
-        add("Section 6.2", "K* rises at each torque pulse" + tag, "rises", pulses)
-    return rows
 
 
 # -------------------------------------------------------------------------------- figures
@@ -847,7 +608,7 @@ def reproduce(
                 )
             )
     claims: list[dict] = []
-    steps.append(("the paper's numbers and claims", lambda: claims.extend(_claims(run))))
+    steps.append(("the paper's numbers and claims", lambda: claims.extend(paper_claims(run))))
     ambiguity: list[tuple] = []
 
     def draw_ambiguities():
