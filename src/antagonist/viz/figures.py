@@ -298,9 +298,11 @@ def draw_fig8(res):
 
 
 # ------------------------------------------------------------------------- former names
-# Callers of the module before it only drew (tests/test_controller.py among them) import
-# these. The scenario helpers live in antagonist.experiments.runs, the figures computed and
-# drawn in antagonist.experiments.paper_figures; viz does not import experiments.
+# Kept for code that imports them from here (tests/test_controller.py does), from when this
+# module also computed its figures. The scenario helpers now live in
+# antagonist.experiments.runs and the compute-and-draw figure_* functions in
+# antagonist.experiments.paper_figures; viz does not import experiments, so the scenario
+# helper below is a one-line copy over the scenario layer, not a re-export.
 
 
 def closed_loop_scenario(name: str, params: str = "calibrated", gains: str = "sample-sum"):
