@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 
 import antagonist as ag
+from antagonist.cli import main
 
 
 @pytest.fixture(scope="session")
@@ -18,3 +19,12 @@ def calibrated():
 def rng():
     # Fixed seed: every test run draws the same points.
     return np.random.default_rng(20261213)
+
+
+@pytest.fixture(scope="session")
+def reproduction_dir(tmp_path_factory):
+    """One `antagonist reproduce` run, shared by test_reproduce and test_regression (it takes
+    most of a minute); tests only read it."""
+    out = tmp_path_factory.mktemp("reproduction")
+    assert main(["reproduce", "--out", str(out)]) == 0
+    return out

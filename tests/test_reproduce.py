@@ -45,10 +45,8 @@ STATED = [
 
 
 @pytest.fixture(scope="module")
-def output(tmp_path_factory):
-    out = tmp_path_factory.mktemp("reproduction")
-    assert main(["reproduce", "--out", str(out)]) == 0
-    return out
+def output(reproduction_dir):
+    return reproduction_dir  # the session's one reproduce run, shared with test_regression
 
 
 def expected_files():
