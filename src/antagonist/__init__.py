@@ -15,6 +15,7 @@ Quick start::
 
 from antagonist._version import __version__
 from antagonist.analysis.calibration import METRICS, CalibrationResult, calibrate, max_stiffness, max_viscosity
+from antagonist.analysis.linear_system import SystemLinearization, linearize_system
 from antagonist.analysis.stability import Linearization, linearize
 from antagonist.engine.results import RunSummary, SimulationResult
 from antagonist.engine.simulate import simulate
@@ -77,6 +78,7 @@ __all__ = [
     "SineTorque",
     "SolverOptions",
     "StiffnessRange",
+    "SystemLinearization",
     "TipForce",
     "TorquePulses",
     "TorqueStep",
@@ -97,6 +99,7 @@ __all__ = [
     "joint_viscosity",
     "limit_torque",
     "linearize",
+    "linearize_system",
     "load_scenario",
     "max_stiffness",
     "max_viscosity",

@@ -23,11 +23,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from antagonist.model.joint import angular_acceleration, joint_stiffness, joint_viscosity
+from antagonist.model.joint import angular_acceleration, joint_stiffness, joint_viscosity, limit_contact_kernel
 from antagonist.model.parameters import PlantParams
 from antagonist.validation import Bounds, check_activation, check_number
 
-__all__ = ["Linearization", "linearize"]
+__all__ = ["Linearization", "joint_slopes", "linearize"]
 
 
 @dataclass(frozen=True)
@@ -85,6 +85,35 @@ class Linearization:
     stable: bool
 
 
+def _stop_pushes(pc, alpha: float, omega: float) -> bool:
+    """Whether a hard stop pushes at (α, ω); at rest, wherever the lever is past a stop."""
+    if omega == 0.0:
+        return bool(pc.limits_on and not (pc.alpha_min <= alpha <= pc.alpha_max))
+    return limit_contact_kernel(alpha, omega, pc) != 0
+
+
+def joint_slopes(plant: PlantParams, pc, alpha: float, omega: float, a1: float, a2: float):
+    """The pieces of the joint's Jacobian at (α, ω) with activations (a1, a2).
+
+    Returns ``(K, K_eff, B_flexing, B_extending, B_stop)``: K (9) [Nm/rad]; K_eff = K −
+    gravity_moment · sin α (+ the stop's stiffness in contact) [Nm/rad]; B for ω → 0⁺ and
+    ω → 0⁻ (equal where ω ≠ 0) [Nms/rad]; the stop's damping in contact (else 0)
+    [Nms/rad]. ``pc`` is ``plant.constants(load_mass)``. So ∂ω̇/∂α = −K_eff / J_tot and
+    ∂ω̇/∂ω = −(B + B_stop) / J_tot (loads aside).
+    """
+    k = joint_stiffness(plant, alpha, omega, a1, a2)
+    b_plus = joint_viscosity(plant, alpha, omega, a1, a2, side=1.0)
+    b_minus = joint_viscosity(plant, alpha, omega, a1, a2, side=-1.0)
+    # Slopes of the other torques of (7): gravity, d(−τ_G)/dα = gravity_moment · sin α
+    # (so −sin α adds to K_eff), and the stops where α is outside the working range.
+    k_eff = k - pc.gravity_moment * np.sin(alpha)
+    b_stop = 0.0
+    if _stop_pushes(pc, alpha, omega):
+        k_eff += pc.limit_stiffness
+        b_stop = pc.limit_damping
+    return k, k_eff, b_plus, b_minus, b_stop
+
+
 def linearize(
     plant: PlantParams, alpha: float, a1: float, a2: float, *, load_force: float = 0.0, load_mass: float = 0.0
 ) -> Linearization:
@@ -121,17 +150,7 @@ def linearize(
     pc = plant.constants(load_mass)
     tau_load = load_force * pc.length
     residual = angular_acceleration(plant, alpha, 0.0, a1, a2, tau_load, load_mass)
-    k = joint_stiffness(plant, alpha, 0.0, a1, a2)
-    b_plus = joint_viscosity(plant, alpha, 0.0, a1, a2, side=1.0)
-    b_minus = joint_viscosity(plant, alpha, 0.0, a1, a2, side=-1.0)
-
-    # Slopes of the other torques of (7): gravity, d(−τ_G)/dα = gravity_moment · sin α
-    # (so −sin α adds to K_eff), and the stops where α is outside the working range.
-    k_eff = k - pc.gravity_moment * np.sin(alpha)
-    b_stop = 0.0
-    if pc.limits_on and not (pc.alpha_min <= alpha <= pc.alpha_max):
-        k_eff += pc.limit_stiffness
-        b_stop = pc.limit_damping
+    k, k_eff, b_plus, b_minus, b_stop = joint_slopes(plant, pc, alpha, 0.0, a1, a2)
 
     def jac(b):
         return np.array([[0.0, 1.0], [-k_eff / pc.inertia, -(b + b_stop) / pc.inertia]])
