@@ -16,6 +16,7 @@ Quick start::
 from antagonist._version import __version__
 from antagonist.analysis.calibration import METRICS, CalibrationResult, calibrate, max_stiffness, max_viscosity
 from antagonist.analysis.linear_system import SystemLinearization, linearize_system
+from antagonist.analysis.phase import StatePortrait, phase_portrait_states
 from antagonist.analysis.stability import Linearization, linearize
 from antagonist.engine.results import RunSummary, SimulationResult
 from antagonist.engine.simulate import simulate
@@ -77,6 +78,7 @@ __all__ = [
     "SimulationResult",
     "SineTorque",
     "SolverOptions",
+    "StatePortrait",
     "StiffnessRange",
     "SystemLinearization",
     "TipForce",
@@ -105,6 +107,7 @@ __all__ = [
     "max_viscosity",
     "muscle_forces",
     "net_torque",
+    "phase_portrait_states",
     "potential_energy",
     "preset",
     "replace_path",
