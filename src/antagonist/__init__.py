@@ -15,6 +15,8 @@ Quick start::
 
 from antagonist._version import __version__
 from antagonist.analysis.calibration import METRICS, CalibrationResult, calibrate, max_stiffness, max_viscosity
+from antagonist.analysis.linear_system import SystemLinearization, linearize_system
+from antagonist.analysis.phase import StatePortrait, phase_portrait_states
 from antagonist.analysis.stability import Linearization, linearize
 from antagonist.engine.results import RunSummary, SimulationResult
 from antagonist.engine.simulate import simulate
@@ -81,7 +83,9 @@ __all__ = [
     "SimulationResult",
     "SineTorque",
     "SolverOptions",
+    "StatePortrait",
     "StiffnessRange",
+    "SystemLinearization",
     "TipForce",
     "TorquePulses",
     "TorqueStep",
@@ -102,11 +106,13 @@ __all__ = [
     "joint_viscosity",
     "limit_torque",
     "linearize",
+    "linearize_system",
     "load_scenario",
     "max_stiffness",
     "max_viscosity",
     "muscle_forces",
     "net_torque",
+    "phase_portrait_states",
     "potential_energy",
     "preset",
     "read_scenario",
