@@ -20,6 +20,7 @@ import numpy as np
 from numba import prange
 from numba.typed import List
 
+from antagonist._jit import parallel_kernel
 from antagonist.control.controller import CONTROLLER_SIGNALS, STATE_SIZE
 from antagonist.engine.fixed_step import run_fixed_step_kernel
 from antagonist.engine.results import SIGNAL_UNITS
@@ -36,7 +37,7 @@ _STATE_SIGNALS = ("alpha", "omega", "a1", "a2")
 BATCH_SIGNALS = _STATE_SIGNALS + CONTROLLER_SIGNALS
 
 
-@numba.njit(parallel=True, cache=True, nogil=True)
+@parallel_kernel
 def _run_many(
     n,
     grids,
