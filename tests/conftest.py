@@ -1,7 +1,37 @@
+"""Shared fixtures.
+
+Compiled kernels: this process and the subprocesses tests start (the CLI, sweep workers,
+cache checks) all use one per-hash folder of compiled code (see :mod:`antagonist._jit`).
+The folder is named by a digest of the sources, so it is never stale, and it is left in
+place between runs of the suite, which therefore compiles only after an edit. Its root is
+the one this process resolved when antagonist was imported: ``NUMBA_CACHE_DIR`` if set,
+else the user cache folder. :func:`compile_cache` pins ``NUMBA_CACHE_DIR`` to that root
+for the session, so a subprocess cannot resolve it differently (a relative path, another
+working folder) and compile everything again. ``tests/test_compile_cache.py`` runs copies
+of the package with cache folders of its own.
+"""
+
+import os
+
 import numpy as np
 import pytest
 
 import antagonist as ag
+from antagonist._jit import compile_cache_folder
+
+
+@pytest.fixture(scope="session", autouse=True)
+def compile_cache():
+    """This process's compiled-code folder (None: in memory); subprocesses inherit its root."""
+    folder = compile_cache_folder()
+    previous = os.environ.get("NUMBA_CACHE_DIR")
+    if folder is not None:
+        os.environ["NUMBA_CACHE_DIR"] = str(folder.parent)
+    yield folder
+    if previous is None:
+        os.environ.pop("NUMBA_CACHE_DIR", None)
+    else:
+        os.environ["NUMBA_CACHE_DIR"] = previous
 
 
 @pytest.fixture(scope="session")
