@@ -216,6 +216,13 @@ class _PackageLocator(_CacheLocator):
     def get_cache_path(self):
         return self._cache_path
 
+    def ensure_cache_path(self):
+        super().ensure_cache_path()
+        # Recreated after another process pruned it: tag it again, or it is never pruned.
+        tag = Path(self._cache_path).parent / _TAG_NAME
+        if not tag.is_file():
+            tag.write_text(_TAG_TEXT)
+
     def get_source_stamp(self):
         return package_digest()
 
