@@ -100,12 +100,12 @@ def _kind_of(record_type_numba, table):
     return table.get(getattr(record_type_numba, "instance_class", None))
 
 
-@overload(drive_command, jit_options={"cache": True})
+@overload(drive_command)
 def _drive_command(drive, t, t_window, held):
     return _kind_of(drive, _COMMANDS)
 
 
-@overload(drive_sample, jit_options={"cache": True})
+@overload(drive_sample)
 def _drive_sample(drive, t, x, tau_load, pc, memory, row, held):
     return _kind_of(drive, _SAMPLES)
 
