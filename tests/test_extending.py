@@ -10,7 +10,7 @@ import antagonist as ag
 from antagonist.engine.batch import simulate_batch
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "docs" / "examples"))
-import pd_drive  # noqa: E402  (the documented example, imported as a user would)
+import pd_drive
 
 
 @pytest.fixture(scope="module")

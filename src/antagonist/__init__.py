@@ -18,6 +18,7 @@ from antagonist.analysis.calibration import METRICS, CalibrationResult, calibrat
 from antagonist.analysis.linear_system import SystemLinearization, linearize_system
 from antagonist.analysis.phase import StatePortrait, phase_portrait_states
 from antagonist.analysis.stability import Linearization, linearize
+from antagonist.engine.batch import BatchResult, simulate_batch
 from antagonist.engine.results import RunSummary, SimulationResult
 from antagonist.engine.simulate import simulate
 from antagonist.errors import AntagonistError, SimulationError, ValidationError
@@ -63,6 +64,7 @@ __all__ = [
     "ActivationDynamics",
     "ActivationSchedule",
     "AntagonistError",
+    "BatchResult",
     "CalibrationResult",
     "Equilibrium",
     "EquilibriumActivation",
@@ -119,6 +121,7 @@ __all__ = [
     "replace_path",
     "resolve_scenario",
     "simulate",
+    "simulate_batch",
     "solve_coactivation",
     "solve_equilibrium",
     "stiffness_range",

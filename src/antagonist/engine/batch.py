@@ -22,8 +22,8 @@ from numba.typed import List
 
 from antagonist._jit import parallel_kernel
 from antagonist.control.controller import CONTROLLER_SIGNALS
-from antagonist.engine.fixed_step import run_fixed_step_kernel
 from antagonist.engine.drives import drive_kind
+from antagonist.engine.fixed_step import run_fixed_step_kernel
 from antagonist.engine.prepare import RunPlan, prepare
 from antagonist.engine.results import SIGNAL_UNITS
 from antagonist.engine.signals import load_signal_names, run_signals
