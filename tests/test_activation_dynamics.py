@@ -109,3 +109,22 @@ def test_degroote_law_and_steady_state():
 def test_bad_activation_dynamics_parameters(calibrated, change, message):
     with pytest.raises(ag.ValidationError, match=message):
         calibrated.replace(change)
+
+
+def test_bundled_activation_scenarios_and_their_figure():
+    from antagonist.viz.plotting import plot_time_series
+
+    fig3 = ag.load_scenario("fig3-high-activation")
+    assert fig3.plant.activation_dynamics.model == "first_order"
+    res = ag.simulate(fig3)
+    assert res.a1[0] == 0.0  # the muscles start relaxed ...
+    assert res.u1[0] == 1.0  # ... while the excitation is Table 3's a1 = 1
+    assert res.a1[100] == pytest.approx(1.0 - math.exp(-0.1 / 0.015), abs=1e-6)  # u = 1 from t = 0
+    axes = plot_time_series(res)
+    assert len(axes) == 3
+    assert axes[2].get_ylabel() == "excitation u, activation a [-]"
+    assert [line.get_label() for line in axes[2].get_lines()][:2] == ["u1, M1 (extensor)", "a1, M1 (extensor)"]
+    fig8 = ag.load_scenario("fig8-activation")
+    base = ag.load_scenario("fig8")
+    assert fig8.activation == base.activation
+    assert fig8.loads == base.loads

@@ -45,15 +45,19 @@ def _switch_lines(ax, result):
 
 
 def plot_time_series(result, axes=None, *, title: str | None = None):
-    """α(t) and K(t) of a run on two stacked axes (created if ``axes`` is None).
+    """α(t) and K(t) of a run on stacked axes (created if ``axes`` is None).
 
     Dotted vertical lines mark the switch times of the inputs; a dashed line the target
-    angle α* when the scenario has one, and the ends of the working range.
+    angle α* when the scenario has one, and the ends of the working range. A run with
+    activation dynamics (signals ``u1``, ``u2``) gets a third axis with the excitations u
+    (dashed) and the activations a at the muscles (solid).
     """
     plt = pyplot()
+    dynamics = "u1" in result.signals
     if axes is None:
-        _fig, axes = plt.subplots(2, 1, sharex=True, figsize=(7, 5), constrained_layout=True)
-    ax_a, ax_k = axes
+        rows = 3 if dynamics else 2
+        _fig, axes = plt.subplots(rows, 1, sharex=True, figsize=(7, 5 + 2 * (rows - 2)), constrained_layout=True)
+    ax_a, ax_k = axes[0], axes[1]
     sc = result.scenario
     ax_a.plot(result.time, result.alpha, color="k", lw=1.2, label="α")
     if sc.alpha_star is not None:
@@ -64,7 +68,15 @@ def plot_time_series(result, axes=None, *, title: str | None = None):
     ax_a.legend(loc="upper right", fontsize=8)
     ax_k.plot(result.time, result.stiffness, color="tab:green", lw=1.2)
     ax_k.set_ylabel(K_LABEL)
-    ax_k.set_xlabel(TIME_LABEL)
+    if dynamics and len(axes) > 2:
+        ax_u = axes[2]
+        for name, color, muscle in (("1", "tab:red", "M1 (extensor)"), ("2", "tab:blue", "M2 (flexor)")):
+            ax_u.plot(result.time, result[f"u{name}"], color=color, ls="--", lw=0.9, label=f"u{name}, {muscle}")
+            ax_u.plot(result.time, result[f"a{name}"], color=color, lw=1.2, label=f"a{name}, {muscle}")
+        ax_u.set_ylabel("excitation u, activation a [-]")
+        ax_u.set_ylim(-0.05, 1.05)
+        ax_u.legend(loc="upper right", fontsize=7, ncol=2)
+    axes[-1].set_xlabel(TIME_LABEL)
     for ax in axes:
         _switch_lines(ax, result)
         ax.grid(alpha=0.3)
