@@ -7,7 +7,7 @@ import pytest
 
 import antagonist as ag
 from antagonist.control import controller as ctl
-from antagonist.viz.figures import closed_loop_scenario
+from antagonist.experiments.runs import closed_loop_scenario
 
 FIXED = ag.SolverOptions(engine="fixed")
 GAINS = ("sample-sum", "paper")

@@ -26,7 +26,6 @@ from antagonist.viz.plotting import (
 
 __all__ = [
     "CONVENTIONS",
-    "closed_loop_scenario",
     "control_columns",
     "draw_fig2a",
     "draw_fig2b",
@@ -303,17 +302,6 @@ def draw_fig8(res):
 # antagonist.experiments.runs and the compute-and-draw figure_* functions in
 # antagonist.experiments.paper_figures; viz does not import experiments, so the scenario
 # helper below is a one-line copy over the scenario layer, not a re-export.
-
-
-def closed_loop_scenario(name: str, params: str = "calibrated", gains: str = "sample-sum"):
-    """The shipped scenario ``fig7`` or ``fig8`` with the given plant and gain presets.
-
-    The same as :func:`antagonist.experiments.runs.closed_loop_scenario`.
-    """
-    from antagonist.scenario.bundled import bundled_scenario
-    from antagonist.scenario.core import load_scenario
-
-    return load_scenario(bundled_scenario(name), params=params, gains=gains)
 
 
 def figure_8(params: str | None = None, gains: str | None = None, result=None):
