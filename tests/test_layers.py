@@ -3,8 +3,6 @@
 import ast
 from pathlib import Path
 
-import pytest
-
 PACKAGE = Path(__file__).resolve().parents[1] / "src" / "antagonist"
 
 #: Rank of each layer; a module may import only from lower ranks or from its own package.
