@@ -61,11 +61,7 @@ def test_every_import_points_down_a_layer():
     assert not wrong, "imports against the layering:\n" + "\n".join(wrong)
 
 
-@pytest.mark.parametrize("limit", [400])
-def test_no_module_is_longer_than_about_400_lines(limit):
-    long = [
-        f"{p.relative_to(PACKAGE)}: {n}"
-        for p in PACKAGE.rglob("*.py")
-        if (n := len(p.read_text().splitlines())) > limit
-    ]
+def test_no_module_is_longer_than_about_400_lines():
+    sizes = {p.relative_to(PACKAGE): len(p.read_text(encoding="utf-8").splitlines()) for p in PACKAGE.rglob("*.py")}
+    long = {str(p): n for p, n in sizes.items() if n > 400}
     assert not long, long
