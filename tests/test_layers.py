@@ -19,6 +19,7 @@ LAYERS = {
     "engine": 6,
     "analysis": 7,
     "viz": 8,
+    "interop": 8,
     "experiments": 9,
     "cli": 10,
     # the package's front: the public API and aliases of earlier import paths

@@ -8,7 +8,7 @@ import sys
 from collections.abc import Sequence
 
 from antagonist._version import __version__
-from antagonist.cli import equilibrium, reproduce, run, stiffness, sweep
+from antagonist.cli import equilibrium, export, reproduce, run, stiffness, sweep
 from antagonist.cli.common import EXIT_FAILURE, EXIT_USAGE
 from antagonist.errors import AntagonistError, ValidationError
 
@@ -21,7 +21,7 @@ UNITS_HELP = (
 )
 
 # In the order they are listed by --help.
-COMMANDS = (stiffness, equilibrium, run, reproduce, sweep)
+COMMANDS = (stiffness, equilibrium, run, reproduce, sweep, export)
 
 
 class _Parser(argparse.ArgumentParser):

@@ -1,0 +1,1 @@
+"""Exchange with other tools: models and data in the formats other software reads."""
