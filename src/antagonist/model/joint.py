@@ -43,6 +43,7 @@ __all__ = [
     "limit_torque",
     "muscle_forces",
     "net_torque",
+    "plausible_angle_range",
     "potential_energy",
 ]
 
@@ -180,11 +181,31 @@ def angular_acceleration_kernel(alpha, omega, a1, a2, tau_load, pc, contacts):
     return (tau - gravity_torque_kernel(alpha, pc) - tau_load) / pc.inertia
 
 
-def joint_states(alpha: float, omega: float) -> tuple[StateDecl, ...]:
-    """The joint mechanics' states (eq. 7): angle α and angular velocity ω, with their values at t = 0."""
+#: With the joint stops switched off, how far past the working range α may go before a
+#: run is stopped as implausible [rad]: a full turn (the lever then swings freely).
+FREE_SWING = 2.0 * math.pi
+
+
+def plausible_angle_range(joint, max_penetration: float) -> tuple[float, float]:
+    """The angles [rad] a run may reach: the working range [alpha_min, alpha_max] of
+    ``joint`` (a :class:`~antagonist.model.parameters.JointParams`) extended by
+    ``max_penetration`` past each stop, or by :data:`FREE_SWING` when the stops are off."""
+    reach = max_penetration if joint.limits.enabled else FREE_SWING
+    return joint.alpha_min - reach, joint.alpha_max + reach
+
+
+def joint_states(
+    alpha: float, omega: float, angle_range: tuple[float, float] = (-math.inf, math.inf), max_speed: float = math.inf
+) -> tuple[StateDecl, ...]:
+    """The joint mechanics' states (eq. 7): angle α and angular velocity ω, with their values at t = 0.
+
+    Their bounds are the plausible ones: α within ``angle_range``
+    (:func:`plausible_angle_range`), |ω| at most ``max_speed`` [rad/s].
+    """
+    lo, hi = angle_range
     return (
-        StateDecl("alpha", "rad", float(alpha), doc="joint angle, 0 = horizontal, positive = flexion"),
-        StateDecl("omega", "rad/s", float(omega), doc="angular velocity dα/dt"),
+        StateDecl("alpha", "rad", float(alpha), lo, hi, doc="joint angle, 0 = horizontal, positive = flexion"),
+        StateDecl("omega", "rad/s", float(omega), -max_speed, max_speed, doc="angular velocity dα/dt"),
     )
 
 

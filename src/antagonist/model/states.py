@@ -30,7 +30,10 @@ class StateDecl:
         Value at t = 0. NaN means "from the first command" (an activation starting at the
         first excitation u(0)); the engine fills it in at the first sample.
     lower, upper : float
-        Physically meaningful range; outside it the state is implausible.
+        Physically meaningful range; outside it the state is implausible. The engines
+        check every state against its range once per grid interval (fixed step) or per
+        recorded segment (reference) and stop a run that leaves it
+        (:mod:`antagonist.engine.guards`).
     doc : str
         One line for documentation and result metadata.
     """
@@ -70,6 +73,16 @@ class StateLayout:
 
     def __len__(self) -> int:
         return len(self.states)
+
+    @property
+    def lower(self) -> tuple[float, ...]:
+        """Each state's lower bound, in vector order."""
+        return tuple(s.lower for s in self.states)
+
+    @property
+    def upper(self) -> tuple[float, ...]:
+        """Each state's upper bound, in vector order."""
+        return tuple(s.upper for s in self.states)
 
     def index(self, name: str) -> int:
         """Position of the state ``name`` in the vector."""
