@@ -10,6 +10,12 @@ For the compiled engines the loads are encoded once into a table of rows
 (:func:`load_table`); :func:`load_torque_kernel` evaluates a row and
 :func:`external_torque_kernel` sums the table. Both engines call these kernels.
 
+Every row is evaluated at every step, active or not, so the cost of a step grows with the
+number of rows (one per pulse of a :class:`TorquePulses`, one per other load): a scenario
+may have at most :data:`MAX_LOAD_ROWS` of them (1000 rows make a Fig. 8 run about 20
+times slower). A window (``stop - start``, a pulse's ``duration``) must be at least
+:data:`MIN_WINDOW` long: the engines merge times closer than 1e-12 s.
+
 =================  ==========================================================
 TOML ``type``      load
 =================  ==========================================================
@@ -47,6 +53,7 @@ __all__ = [
     "constant_tip_force",
     "external_torque_kernel",
     "load_onsets",
+    "load_row_count",
     "load_table",
     "load_torque_kernel",
     "total_load_mass",
@@ -59,10 +66,20 @@ CONSTANT, SINE, OBSTACLE = 0.0, 1.0, 2.0
 _TIME = Bounds(ge=0.0)
 _ANY = Bounds()
 
+#: Most rows the load table of a scenario may have (each pulse is one row).
+MAX_LOAD_ROWS = 1000
+#: Shortest window a load may act on (stop - start, a pulse's duration) [s].
+MIN_WINDOW = 1e-9
+
 
 def _window_check(load):
     if load.stop is not None and load.stop <= load.start:
         raise ValidationError(f"{type(load).__name__}.stop", f"must be > start = {load.start:g} [s], got {load.stop:g}")
+    if load.stop is not None and load.stop - load.start < MIN_WINDOW:
+        raise ValidationError(
+            f"{type(load).__name__}.stop",
+            f"must be >= start + {MIN_WINDOW:g} [s] (the engines tell times apart to 1e-12 s), got {load.stop:.17g}",
+        )
 
 
 class Load(Validated):
@@ -156,6 +173,17 @@ class TorquePulses(Load):
     def _check(self):
         if not self.starts:
             raise ValidationError("TorquePulses.starts", "must list at least one start time")
+        if len(self.starts) > MAX_LOAD_ROWS:
+            raise ValidationError(
+                "TorquePulses.starts",
+                f"must list at most {MAX_LOAD_ROWS} start times (each pulse is a row of the load table, "
+                f"evaluated at every step), got {len(self.starts)}",
+            )
+        if self.duration < MIN_WINDOW:
+            raise ValidationError(
+                "TorquePulses.duration",
+                f"must be >= {MIN_WINDOW:g} [s] (the engines tell times apart to 1e-12 s), got {self.duration:g}",
+            )
         s = sorted(self.starts)
         for a, b in itertools.pairwise(s):
             if b < a + self.duration:
@@ -219,6 +247,11 @@ def load_table(loads, length: float) -> np.ndarray:
     """The kernel table of ``loads`` (shape (n, ROW_WIDTH)); ``length`` is l [m]."""
     rows = [row for load in loads for row in load.rows(length)]
     return np.array(rows, dtype=float).reshape(len(rows), ROW_WIDTH)
+
+
+def load_row_count(loads) -> int:
+    """How many rows ``loads`` make in the load table (one per pulse, one per other load but a mass)."""
+    return sum(len(load.rows(1.0)) for load in loads)
 
 
 def constant_tip_force(loads, length: float) -> float:

@@ -22,19 +22,30 @@ from dataclasses import dataclass
 from antagonist.control.controller import ControllerSpec
 from antagonist.errors import ValidationError
 from antagonist.inputs.drive import DriveSpec
-from antagonist.inputs.loads import Load, total_load_mass
+from antagonist.inputs.loads import MAX_LOAD_ROWS, Load, load_row_count, total_load_mass
+from antagonist.model.joint import plausible_angle_range
 from antagonist.model.parameters import PlantParams
 from antagonist.validation import UNIT_INTERVAL, Bounds, Validated, param
 
 __all__ = ["EquilibriumActivation", "InitialState", "OutputOptions", "Scenario", "SolverOptions"]
 
 _ANY = Bounds()
+#: The smallest RK4 step [s]: below it a grid interval's steps could not be told apart
+#: from the rounding of its times, and no run would stay within ``max_steps``.
+MIN_DT = 1e-7
+#: The shortest run [s]: the engines tell times apart to 1e-12 s.
+MIN_DURATION = 1e-6
 _NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]*")
 
 
 @dataclass(frozen=True)
 class InitialState(Validated):
-    """State at t = 0."""
+    """State at t = 0.
+
+    A :class:`Scenario` checks ``alpha`` against the plausible range of its plant (the
+    working range extended by ``solver.max_penetration``) and ``omega`` against
+    ``solver.max_speed``: the engines would stop a run started outside them at once.
+    """
 
     alpha: float = param(0.0, unit="rad", doc="joint angle", bounds=_ANY)
     omega: float = param(0.0, unit="rad/s", doc="angular velocity", bounds=_ANY)
@@ -55,6 +66,13 @@ class OutputOptions(Validated):
     """What a run records."""
 
     sample_rate: float = param(1000.0, unit="Hz", doc="rate of the recorded samples", bounds=Bounds(gt=0.0, le=1e6))
+    max_memory: float = param(
+        4000.0,
+        unit="MB",
+        doc="largest estimated memory of the arrays a run (or a batch) records, in megabytes (1e6 bytes); "
+        "a run estimated above it is refused before it starts",
+        bounds=Bounds(gt=0.0),
+    )
 
 
 @dataclass(frozen=True)
@@ -66,6 +84,11 @@ class SolverOptions(Validated):
     ``engine = "reference"`` uses scipy's ``solve_ivp`` (``method``, tight ``rtol`` and
     ``atol``), restarted at every switch time (and at every controller sample). The two
     agree to better than 2e-5 rad on the shipped scenarios (tests/test_fixed_step.py).
+
+    Guards: a run is refused before it starts if it would take more than ``max_steps``
+    steps; it is stopped (a :class:`~antagonist.errors.SimulationError` naming the time,
+    the last plausible state and the likely cause) when α leaves the working range by more
+    than ``max_penetration`` or |ω| exceeds ``max_speed`` (:mod:`antagonist.engine.guards`).
     """
 
     engine: str = param(
@@ -76,8 +99,26 @@ class SolverOptions(Validated):
     )
     rtol: float = param(1e-10, doc="relative tolerance", bounds=Bounds(gt=0.0, lt=1.0))
     atol: float = param(1e-10, doc="absolute tolerance", bounds=Bounds(gt=0.0))
-    max_step: float | None = param(None, unit="s", doc="largest step (none: no limit)", bounds=Bounds(gt=0.0))
-    dt: float = param(1e-3, unit="s", doc="largest RK4 step of the fixed engine", bounds=Bounds(gt=0.0, le=1.0))
+    max_step: float | None = param(
+        None, unit="s", doc="largest step of the reference engine (none: no limit)", bounds=Bounds(ge=MIN_DT)
+    )
+    dt: float = param(1e-3, unit="s", doc="largest RK4 step of the fixed engine", bounds=Bounds(ge=MIN_DT, le=1.0))
+    max_steps: float = param(
+        1e8,
+        doc="most steps a run may take, checked before it starts: RK4 steps of the fixed engine, "
+        "duration / max_step for the reference engine (1e8 RK4 steps take about a minute)",
+        bounds=Bounds(ge=1.0, le=1e12),
+    )
+    max_penetration: float = param(
+        0.5,
+        unit="rad",
+        doc="how far past a joint stop the lever may go before the run is stopped as implausible "
+        "(with the stops off: a full turn past the working range)",
+        bounds=Bounds(gt=0.0, le=3.14159),
+    )
+    max_speed: float = param(
+        1000.0, unit="rad/s", doc="largest |omega| before the run is stopped as implausible", bounds=Bounds(gt=0.0)
+    )
 
 
 @dataclass(frozen=True)
@@ -152,7 +193,26 @@ class Scenario(Validated):
                 "Scenario.name",
                 f"must be a file-name-like word (letters, digits, '.', '_', '-'; no path), got {self.name!r}",
             )
+        if self.duration < MIN_DURATION:
+            raise ValidationError(
+                "Scenario.duration",
+                f"must be >= {MIN_DURATION:g} [s] (the engines tell times apart to 1e-12 s), got {self.duration:g}",
+            )
+        if self.output.sample_rate * self.duration < 1.0:
+            raise ValidationError(
+                "Scenario.output.sample_rate",
+                f"must be >= 1/duration = {1.0 / self.duration:.6g} [Hz] (at least one sample interval in the "
+                f"run), got {self.output.sample_rate:g}",
+            )
+        self._check_initial_state()
         self._check_initial_activations()
+        rows = load_row_count(self.loads)
+        if rows > MAX_LOAD_ROWS:
+            raise ValidationError(
+                "Scenario.loads",
+                f"make {rows} rows of the load table (one per pulse, one per other load); at most "
+                f"{MAX_LOAD_ROWS}: the engines evaluate every row at every step",
+            )
         if isinstance(self.activation, EquilibriumActivation):
             target = self.activation.alpha_star
             if self.alpha_star is None:
@@ -164,6 +224,23 @@ class Scenario(Validated):
                 )
         if isinstance(self.activation, ControllerSpec):
             self._check_controller()
+
+    def _check_initial_state(self):
+        joint, solver = self.plant.joint, self.solver
+        lo, hi = plausible_angle_range(joint, solver.max_penetration)
+        if not lo <= self.initial.alpha <= hi:
+            why = f"the working range [{joint.alpha_min:g}, {joint.alpha_max:g}] extended by " + (
+                f"solver.max_penetration = {solver.max_penetration:g} rad" if joint.limits.enabled else "a turn"
+            )
+            raise ValidationError(
+                "Scenario.initial.alpha", f"must be in [{lo:.6g}, {hi:.6g}] [rad] ({why}), got {self.initial.alpha:g}"
+            )
+        speed = solver.max_speed
+        if abs(self.initial.omega) > speed:
+            raise ValidationError(
+                "Scenario.initial.omega",
+                f"must be in [{-speed:g}, {speed:g}] [rad/s] (solver.max_speed), got {self.initial.omega:g}",
+            )
 
     def _check_initial_activations(self):
         if self.plant.activation_dynamics.enabled:
