@@ -24,6 +24,7 @@ from antagonist._jit import parallel_kernel
 from antagonist.control.controller import CONTROLLER_SIGNALS
 from antagonist.engine.drives import drive_kind
 from antagonist.engine.fixed_step import run_fixed_step_kernel
+from antagonist.engine.guards import MB, check_run_size
 from antagonist.engine.prepare import RunPlan, prepare
 from antagonist.engine.results import SIGNAL_UNITS
 from antagonist.engine.signals import load_signal_names, run_signals
@@ -125,6 +126,15 @@ def simulate_batch(
     Returns
     -------
     BatchResult
+
+    Raises
+    ------
+    ValidationError
+        Before anything runs: for a bad argument, a variant that would exceed its own
+        limits (``scenarios[i].solver.dt: ...``, see :func:`~antagonist.engine.guards.check_run_size`),
+        or a batch whose arrays would exceed the largest ``output.max_memory`` of its
+        variants (its step grids, ``chunk_size`` full-rate runs at a time, and the kept
+        signals).
     """
     scenarios = tuple(
         sc if sc.solver.engine == "fixed" else sc.replace(solver=_as_fixed(sc.solver)) for sc in scenarios
@@ -134,6 +144,7 @@ def simulate_batch(
     if isinstance(every, bool) or not isinstance(every, numbers.Integral) or every < 1:
         raise ValidationError("every", f"must be an integer >= 1, got {every!r}")
     _check_signal_names(scenarios, signals)
+    _check_batch_size(scenarios, len(signals), int(every), chunk_size)
     started = _time.perf_counter()
     previous = numba.get_num_threads()
     if threads is not None:
@@ -183,6 +194,31 @@ def _check_signal_names(scenarios, names):
                 raise ValidationError(
                     "signals", f"unknown signal {name!r} for scenarios[{i}]; known: {', '.join(sorted(known))}"
                 )
+
+
+def _check_batch_size(scenarios, n_signals: int, every: int, chunk_size: int) -> None:
+    """Refuse a variant beyond its own limits, or a batch beyond ``output.max_memory``, before anything runs."""
+    if isinstance(chunk_size, bool) or not isinstance(chunk_size, numbers.Integral) or chunk_size < 1:
+        raise ValidationError("chunk_size", f"must be an integer >= 1, got {chunk_size!r}")
+    sizes = []
+    for i, sc in enumerate(scenarios):
+        try:
+            sizes.append(check_run_size(sc))
+        except ValidationError as err:
+            raise err.under(f"scenarios[{i}]") from None
+    n = len(scenarios)
+    at_once = min(n, chunk_size)
+    kept = -(-sizes[0].drive_samples // every)
+    total = sum(s.grid_bytes for s in sizes) + at_once * max(s.array_bytes for s in sizes) + 8.0 * n * n_signals * kept
+    limit = max(sc.output.max_memory for sc in scenarios)
+    if total > limit * MB:
+        raise ValidationError(
+            "scenarios",
+            f"the batch would hold about {total / MB:.3g} MB ({n} variants' step grids, {at_once} full-rate "
+            f"runs at a time (chunk_size), {n_signals} signals x {kept:.3g} samples per variant); limit "
+            f"{limit:g} MB (output.max_memory): run fewer variants at once, keep fewer signals or a larger "
+            "every, lower chunk_size, or raise output.max_memory",
+        )
 
 
 def _as_fixed(solver: SolverOptions) -> SolverOptions:
@@ -245,23 +281,42 @@ def run_variants(scenarios: Sequence[Scenario], names: Sequence[str], threads: i
     """Run scenarios (any time axes) and return, per scenario, ``(time, signals, error)``.
 
     ``signals`` holds the named full-rate signals (None if the variant failed, ``error``
-    then says why). Used by sweeps, which reduce each run to metrics at once.
+    then says why: it diverged, or it was refused before running because it would exceed
+    its limits, :func:`~antagonist.engine.guards.check_run_size`). Used by sweeps, which
+    reduce each run to metrics at once. The variants run in groups whose engine arrays
+    stay within ``output.max_memory``.
     """
     scenarios = [sc if sc.solver.engine == "fixed" else sc.replace(solver=_as_fixed(sc.solver)) for sc in scenarios]
+    out: list = [None] * len(scenarios)
+    groups, group, held = [], [], 0.0
+    for v, sc in enumerate(scenarios):
+        try:
+            plan = prepare(sc)
+            size = check_run_size(sc)
+        except ValidationError as err:
+            out[v] = (np.empty(0), None, str(err))
+            continue
+        if group and held + size.engine_bytes > sc.output.max_memory * MB:
+            groups.append(group)
+            group, held = [], 0.0
+        group.append((v, plan))
+        held += size.engine_bytes
+    if group:
+        groups.append(group)
     previous = numba.get_num_threads()
     if threads is not None:
         numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
     try:
-        plans = [prepare(sc) for sc in scenarios]
-        states, excitations, controls, codes, fails = _run_chunk(plans)
+        for members in groups:
+            plans = [plan for _, plan in members]
+            states, excitations, controls, codes, fails = _run_chunk(plans)
+            for j, (v, plan) in enumerate(members):
+                if codes[j]:
+                    out[v] = (plan.samples, None, plan.failure(int(codes[j]), fails[j], controls[j]))
+                else:
+                    out[v] = (plan.samples, variant_signals(plan, states[j], excitations[j], controls[j], names), "")
     finally:
         numba.set_num_threads(previous)
-    out = []
-    for j, plan in enumerate(plans):
-        if codes[j]:
-            out.append((plan.samples, None, plan.failure(int(codes[j]), fails[j], controls[j])))
-        else:
-            out.append((plan.samples, variant_signals(plan, states[j], excitations[j], controls[j], names), ""))
     return out
 
 

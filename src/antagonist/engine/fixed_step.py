@@ -32,12 +32,17 @@ __all__ = [
 def step_grid(samples: np.ndarray, switches: np.ndarray, dt: float):
     """Grid times, RK4 steps per interval, and each grid point's sample index (or -1).
 
-    Times closer than 1e-12 s are merged.
+    Times closer than 1e-12 s are merged. The steps are counted in floating point first:
+    a count beyond what an int64 holds (a dt absurdly small for the grid) raises
+    ``OverflowError`` instead of wrapping around.
     """
     times = np.union1d(samples, switches)
     keep = np.concatenate([[True], np.diff(times) > 1e-12])
     grid = times[keep]
-    substeps = np.maximum(1, np.ceil(np.diff(grid) / dt - 1e-9)).astype(np.int64)
+    steps = np.maximum(1.0, np.ceil(np.diff(grid) / dt - 1e-9))
+    if steps.size and not steps.max() < 2.0**62:
+        raise OverflowError(f"a grid interval would need {steps.max():.3g} RK4 steps of {dt:g} s")
+    substeps = steps.astype(np.int64)
     record = np.full(grid.size, -1, dtype=np.int64)
     record[np.searchsorted(grid, samples - 1e-12)] = np.arange(samples.size)
     return grid, substeps, record

@@ -5,6 +5,10 @@ kernel record :class:`PreparedRun` (grid, switch times, samples, tables, constan
 initial state vector; what the compiled engines receive, as one argument) and the
 Python-side description of the same run (its state layout, drive kind, signal names).
 Both engines, the batch runner and the recorded signals start from it.
+
+Before anything is computed, :func:`prepare` refuses a run that would take more than
+``solver.max_steps`` steps or record more than ``output.max_memory``
+(:func:`~antagonist.engine.guards.check_run_size`).
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ import numpy as np
 
 from antagonist.engine.drives import DriveKind, drive_kind
 from antagonist.engine.fixed_step import step_grid
+from antagonist.engine.guards import check_run_size, check_steps
 from antagonist.engine.system import SystemConstants
 from antagonist.inputs.loads import load_table, total_load_mass
 from antagonist.model.activation_dynamics import activation_states
@@ -121,17 +126,36 @@ def sample_times(rate: float, duration: float) -> np.ndarray:
     return t
 
 
-@functools.lru_cache(maxsize=64)
-def _grid(rate: float, duration: float, switches: tuple, dt: float):
-    """Sample times and the aligned step grid; cached, since batch variants usually share them."""
+def _make_grid(rate: float, duration: float, switches: tuple, dt: float):
     samples = sample_times(rate, duration)
     return (samples, *step_grid(samples, np.array(switches, dtype=float), dt))
 
 
+#: Grids up to this many points are cached (larger ones would hold their memory after the run).
+_CACHED_GRID_POINTS = 200_000
+_cached_grid = functools.lru_cache(maxsize=64)(_make_grid)
+
+
+def _grid(rate: float, duration: float, switches: tuple, dt: float, points: float):
+    """Sample times and the aligned step grid; small ones cached, since batch variants usually share them."""
+    if points <= _CACHED_GRID_POINTS:
+        return _cached_grid(rate, duration, switches, dt)
+    return _make_grid(rate, duration, switches, dt)
+
+
 def prepare(scenario) -> RunPlan:
-    """Prepare ``scenario`` for the engines (resolving its activations first if needed)."""
+    """Prepare ``scenario`` for the engines (resolving its activations first if needed).
+
+    Raises
+    ------
+    ValidationError
+        If the run would take more than ``solver.max_steps`` steps or record more than
+        ``output.max_memory`` (:func:`~antagonist.engine.guards.check_run_size`), or its
+        activations cannot be resolved.
+    """
     from antagonist.scenario.resolve import resolve_scenario
 
+    size = check_run_size(scenario)  # before anything is computed
     scenario = resolve_scenario(scenario)
     kind = drive_kind(scenario.activation)
     layout = system_layout(scenario)
@@ -144,7 +168,11 @@ def prepare(scenario) -> RunPlan:
     )
     switches = switch_times(scenario)
     rate = kind.sample_rate(scenario.activation, scenario.output.sample_rate)
-    samples, grid, substeps, record = _grid(rate, scenario.duration, tuple(switches), scenario.solver.dt)
+    samples, grid, substeps, record = _grid(
+        rate, scenario.duration, tuple(switches), scenario.solver.dt, size.grid_points
+    )
+    if scenario.solver.engine == "fixed":
+        check_steps(scenario, float(substeps.sum(dtype=float)), grid.size, exact=True)
     # Every array is the run's own: arrays shared by the threads of a batch would have their
     # reference counts updated by all of them at once, which serialises the threads.
     run = PreparedRun(

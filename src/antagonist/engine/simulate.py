@@ -89,7 +89,8 @@ def simulate(scenario) -> SimulationResult:
     else:
         states, excitations, control, info = run_reference(plan)
     # One row per drive sample, thinned to the output rate if that is lower.
-    keep = np.arange(0, samples.size, max(1, round(plan.sample_rate / scenario.output.sample_rate)))
+    every = max(1, min(samples.size, round(plan.sample_rate / scenario.output.sample_rate)))
+    keep = np.arange(0, samples.size, every)
     if keep[-1] != samples.size - 1:
         keep = np.append(keep, samples.size - 1)  # always record the final state
     samples, states, excitations, control = samples[keep], states[keep], excitations[keep], control[keep]
