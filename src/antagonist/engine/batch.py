@@ -23,7 +23,7 @@ from numba.typed import List
 from antagonist._jit import parallel_kernel
 from antagonist.control.controller import CONTROLLER_SIGNALS
 from antagonist.engine.drives import drive_kind
-from antagonist.engine.fixed_step import run_fixed_step_kernel
+from antagonist.engine.fixed_step import fail_size, run_fixed_step_kernel
 from antagonist.engine.guards import MB, check_run_size
 from antagonist.engine.prepare import RunPlan, prepare
 from antagonist.engine.results import SIGNAL_UNITS
@@ -237,7 +237,7 @@ def _run_chunk(chunk: list[RunPlan]):
     states = [np.empty((p.samples.size, p.run.x0.size)) for p in chunk]
     excitations = [np.empty((p.samples.size, 2)) for p in chunk]
     controls = [np.empty((p.samples.size, len(p.kind.signals))) for p in chunk]
-    fails = [np.zeros(1 + p.run.x0.size) for p in chunk]
+    fails = [np.zeros(fail_size(p.run.x0.size)) for p in chunk]
     codes = np.zeros(n, dtype=np.int64)
     groups: dict = {}
     for j, p in enumerate(chunk):

@@ -8,6 +8,13 @@ loads are seen with the interval's midpoint as their window time (as in the refe
 engine), the drive samples with the same kernel as in the reference engine, and the
 right-hand side is the system's (:mod:`antagonist.engine.system`): one set of equations,
 two integrators.
+
+After every grid interval the state is checked against its declared bounds
+(:class:`~antagonist.model.states.StateDecl`; NaN fails too): one comparison per state
+and interval, none inside the RK4 steps. A state outside stops the run with
+:data:`STATE_OUT_OF_BOUNDS`, the offending state and the last state that was still in
+bounds (the previous grid point's), laid out as :func:`fail_size` says;
+:mod:`antagonist.engine.guards` turns that into the message.
 """
 
 from __future__ import annotations
@@ -20,6 +27,8 @@ from antagonist.engine.system import MOTION, events_kernel, system_rhs_kernel, s
 from antagonist.inputs.loads import external_torque_kernel
 
 __all__ = [
+    "STATE_OUT_OF_BOUNDS",
+    "fail_size",
     "hybrid_step_kernel",
     "rk4_step_kernel",
     "run_fixed_step_kernel",
@@ -27,6 +36,17 @@ __all__ = [
     "step_grid",
     "step_through_events_kernel",
 ]
+
+
+#: The code :func:`run_fixed_step_kernel` returns when a state left its bounds or stopped
+#: being finite (a drive's own codes are positive).
+STATE_OUT_OF_BOUNDS = -1
+
+
+def fail_size(n_states: int) -> int:
+    """Length of the ``fail`` array of :func:`run_fixed_step_kernel` for ``n_states`` states:
+    (t, x..., t_last, x_last...), where the run stopped and the last grid point before it."""
+    return 2 + 2 * n_states
 
 
 def step_grid(samples: np.ndarray, switches: np.ndarray, dt: float):
@@ -157,11 +177,13 @@ def run_fixed_step_kernel(run, x, memory, states, excitations, control, fail):
 
     Fills, per drive sample, ``states`` (the state vector), ``excitations`` (the held
     command u1, u2) and ``control`` (the drive's signals). Returns 0, or a nonzero code
-    with ``fail`` = (t, x...) where the run stopped: the drive's code, or 1 if the state
-    stopped being finite.
+    with ``fail`` = (t, x..., t_last, x_last...) (:func:`fail_size`): the drive's code with
+    the state at its sample, or :data:`STATE_OUT_OF_BOUNDS` with the first state outside
+    ``run.lower``/``run.upper`` (or not finite) and the last grid point's state.
     """
     grid, substeps, record = run.grid, run.substeps, run.record
     sc, drive, loads = run.system, run.drive, run.loads
+    lower, upper = run.lower, run.upper
     n_states = x.shape[0]
     held = np.zeros(2)
     work = np.empty((WORK_ROWS, n_states))
@@ -174,8 +196,10 @@ def run_fixed_step_kernel(run, x, memory, states, excitations, control, fail):
             code = sample_drive_kernel(t, i == 0, x, held, sc, drive, loads, memory, control[r])
             if code != 0:
                 fail[0] = t
+                fail[1 + n_states] = t
                 for j in range(n_states):
                     fail[1 + j] = x[j]
+                    fail[2 + n_states + j] = x[j]
                 return code
             for j in range(n_states):
                 states[r, j] = x[j]
@@ -187,15 +211,18 @@ def run_fixed_step_kernel(run, x, memory, states, excitations, control, fail):
         m = substeps[i]
         h = span / m
         t_window = t + 0.5 * span
+        for j in range(n_states):  # the last state known to be in bounds, for the message
+            fail[2 + n_states + j] = x[j]
         word = events_kernel(t_window, x, sc, loads)
         for s in range(m):
             word = hybrid_step_kernel(t + s * h, h, t_window, x, held, sc, drive, loads, word, work, trial)
-        finite = True
-        for j in range(n_states):
-            finite &= np.isfinite(x[j])
-        if not finite:
+        inside = True
+        for j in range(n_states):  # NaN compares false: it fails too
+            inside &= (lower[j] <= x[j]) & (x[j] <= upper[j]) & np.isfinite(x[j])
+        if not inside:
             fail[0] = grid[i + 1]
+            fail[1 + n_states] = t
             for j in range(n_states):
                 fail[1 + j] = x[j]
-            return 1
+            return STATE_OUT_OF_BOUNDS
     return 0

@@ -1,10 +1,19 @@
-"""The guards of a run: limits decided before it starts.
+"""The guards of a run: limits decided before it starts, plausibility checked while it runs.
 
 Before anything is allocated or integrated, :func:`check_run_size` estimates from the
 scenario's fields alone how many steps the run takes and how much memory its recorded
 arrays need, and refuses it (:class:`~antagonist.errors.ValidationError`, naming the field
 to change) beyond ``solver.max_steps`` or ``output.max_memory``. ``solver.dt`` is bounded
 below (1e-7 s) as well, so that a grid interval's step count always fits its integer.
+
+While it runs, every engine checks each state against the bounds its part declares
+(:class:`~antagonist.model.states.StateDecl`): the joint's α within the working range
+extended by ``solver.max_penetration`` (:func:`~antagonist.model.joint.plausible_angle_range`),
+|ω| at most ``solver.max_speed``, activations in [0, 1]. The fixed-step engine checks once
+per grid interval, the reference engine at every recorded sample and segment end. A state
+outside (or not finite) stops the run with :func:`out_of_bounds_message`: the time, which
+state left which range, the last state that was still plausible, and the likely cause
+(a contact too stiff for the RK4 step, a load the stops cannot hold, ...).
 """
 
 from __future__ import annotations
@@ -12,12 +21,24 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from antagonist.engine.drives import drive_kind
 from antagonist.engine.system import OUTPUT_SIGNALS
 from antagonist.errors import ValidationError
-from antagonist.scenario.model import OutputOptions, SolverOptions
+from antagonist.inputs.loads import Obstacle
+from antagonist.scenario.model import MIN_DT, OutputOptions, SolverOptions
 
-__all__ = ["RunSize", "check_run_size", "check_steps", "run_size"]
+__all__ = [
+    "RunSize",
+    "check_run_size",
+    "check_steps",
+    "out_of_bounds",
+    "out_of_bounds_message",
+    "rk4_stable_step",
+    "run_size",
+    "state_bounds",
+]
 
 MB = 1e6
 #: 8-byte words per grid point a prepared run holds: samples, grid, substeps, record.
@@ -171,3 +192,171 @@ def check_run_size(scenario) -> RunSize:
             "larger solver.max_step or raise solver.max_steps",
         )
     return size
+
+
+# ------------------------------------------------------------------ plausibility while running
+
+
+def state_bounds(layout) -> tuple[np.ndarray, np.ndarray]:
+    """The engines' bounds of each state: the declared ones, widened by rounding (1e-9 relative)."""
+    lower = np.array(layout.lower, dtype=float)
+    upper = np.array(layout.upper, dtype=float)
+    with np.errstate(invalid="ignore"):
+        lower = lower - 1e-9 * np.maximum(1.0, np.abs(lower))
+        upper = upper + 1e-9 * np.maximum(1.0, np.abs(upper))
+    return lower, upper
+
+
+def out_of_bounds(layout, x) -> int:
+    """Index of the first state of ``x`` outside its declared bounds (or not finite), -1 if none."""
+    lower, upper = state_bounds(layout)
+    for j, v in enumerate(x):
+        if not (math.isfinite(v) and lower[j] <= v <= upper[j]):
+            return j
+    return -1
+
+
+def _rk4_gain(z: complex) -> float:
+    return abs(1 + z + z * z / 2 + z**3 / 6 + z**4 / 24)
+
+
+def rk4_stable_step(stiffness: float, damping: float, inertia: float) -> float:
+    """The largest step [s] for which classical RK4 is stable on J θ'' + c θ' + k θ = 0.
+
+    For an undamped contact that is 2√2/ω_n ≈ 2.8/ω_n with ω_n = sqrt(k/J); damping
+    moves it a little. Found by bisection on the RK4 amplification of both eigenvalues.
+    """
+    roots = np.roots([inertia, damping, stiffness])
+    scale = max(abs(roots))
+    if not scale > 0:
+        return math.inf
+
+    def stable(h):
+        return all(_rk4_gain(h * r) <= 1.0 + 1e-12 for r in roots)
+
+    lo, hi = 0.0, 2.0 / scale
+    while stable(hi):
+        lo, hi = hi, hi * 1.25
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if stable(mid) else (lo, mid)
+    return lo
+
+
+def _round_down(x: float) -> float:
+    """x rounded down to two significant digits."""
+    e = math.floor(math.log10(x)) - 1
+    digits = math.floor(x / 10.0**e)
+    while digits * 10.0**e > x:  # the product's rounding
+        digits -= 1
+    return digits * 10.0**e
+
+
+def _contacts(plan, t_window):
+    """The contacts that can push at ``t_window``: (what, k [Nm/rad], c [Nms/rad])."""
+    pc = plan.run.system.plant
+    out = []
+    if pc.limits_on:
+        out.append(
+            (f"the joint stops' stiffness of {pc.limit_stiffness:g} Nm/rad", pc.limit_stiffness, pc.limit_damping)
+        )
+    length = plan.scenario.plant.joint.length
+    for i, load in enumerate(plan.scenario.loads):
+        if not isinstance(load, Obstacle):
+            continue
+        if load.start <= t_window < (math.inf if load.stop is None else load.stop):
+            k = load.stiffness * length**2
+            what = f"the obstacle loads[{i}] of {load.stiffness:g} N/m ({k:.3g} Nm/rad at the joint)"
+            out.append((what, k, load.damping * length**2))
+    return out
+
+
+def _peak_load(plan, t_window) -> float:
+    """The largest load torque [Nm] the table's constant and sine rows can give at ``t_window``."""
+    from antagonist.inputs.loads import OBSTACLE
+
+    total = 0.0
+    for row in plan.run.loads:
+        if row[0] != OBSTACLE and row[1] <= t_window < row[2]:
+            total += abs(row[3])
+    return total
+
+
+def _likely_cause(plan, t, t_last, name, finite, step) -> str:
+    scenario = plan.scenario
+    solver, pc = scenario.solver, plan.run.system.plant
+    t_window = 0.5 * (t + t_last)
+    if step is not None:
+        limits = [(rk4_stable_step(k, c, pc.inertia), what, k) for what, k, c in _contacts(plan, t_window)]
+        if limits:
+            h_max, what, k = min(limits)
+            if step > h_max:
+                w_n = math.sqrt(k / pc.inertia)
+                text = (
+                    f"{what} needs RK4 steps below {h_max:.2g} s for this inertia J = {pc.inertia:.3g} kg m^2 "
+                    f"(RK4 is stable up to h = 2.8/omega_n with omega_n = sqrt(k/J) = {w_n:.3g} rad/s); the run's "
+                    f"steps are {step:.3g} s"
+                )
+                suggest = _round_down(h_max)
+                if suggest < MIN_DT:
+                    return text + f": lower the stiffness (solver.dt cannot go below {MIN_DT:g} s)"
+                return text + f": set solver.dt <= {suggest:.2g}"
+    if name in ("alpha", "omega") and pc.limits_on:
+        hold = pc.limit_stiffness * solver.max_penetration
+        load = _peak_load(plan, t_window)
+        if load > hold:
+            return (
+                f"the load torque (up to {load:.3g} Nm) exceeds what the joint stops hold within "
+                f"solver.max_penetration: {pc.limit_stiffness:g} Nm/rad x {solver.max_penetration:g} rad = "
+                f"{hold:.3g} Nm, so the lever is pushed through the stop: lower the load, stiffen "
+                "params.overrides.joint.limits.stiffness or raise solver.max_penetration"
+            )
+    if not finite:
+        return "the integration blew up: try a smaller solver.dt or solver.engine = 'reference'"
+    if name == "alpha":
+        if not pc.limits_on:
+            return "the joint stops are off and the lever swings freely; switch them on (params.joint.limits)"
+        return "if so deep a penetration is intended, raise solver.max_penetration; otherwise try a smaller solver.dt"
+    if name == "omega":
+        return "if so fast a motion is intended, raise solver.max_speed; otherwise try a smaller solver.dt"
+    return "try a smaller solver.dt or solver.engine = 'reference'"
+
+
+def _range_note(plan, name) -> str:
+    solver = plan.scenario.solver
+    if name == "alpha":
+        if plan.run.system.plant.limits_on:
+            return f"the working range extended by solver.max_penetration = {solver.max_penetration:g} rad"
+        return "the working range extended by a turn, the stops being off"
+    if name == "omega":
+        return f"solver.max_speed = {solver.max_speed:g} rad/s"
+    return ""
+
+
+def out_of_bounds_message(plan, t: float, x, t_last: float, x_last, step: float | None = None) -> str:
+    """The message for a run stopped at t with state ``x`` outside its bounds.
+
+    ``x_last`` is the last state, at ``t_last``, that was still in bounds; ``step`` the
+    fixed engine's RK4 step over the failing interval (None for the reference engine).
+    """
+    layout = plan.layout
+    j = out_of_bounds(layout, x)
+    j = 0 if j < 0 else j
+    decl = layout.states[j]
+    unit = f" {decl.unit}" if decl.unit else ""
+    finite = bool(np.isfinite(x[j]))
+    if finite:
+        note = _range_note(plan, decl.name)
+        what = f"{decl.name} = {x[j]:.4g}{unit} left its plausible range [{decl.lower:.4g}, {decl.upper:.4g}]{unit}" + (
+            f" ({note})" if note else ""
+        )
+    else:
+        what = f"{decl.name} = {x[j]} is not finite"
+    last = ", ".join(
+        f"{s.name} = {v:.6g}" + (f" {s.unit}" if s.unit else "") for s, v in zip(layout.states, x_last, strict=True)
+    )
+    cause = _likely_cause(plan, t, t_last, decl.name, finite, step)
+    return (
+        f"the run diverged at t = {t:.4f} s: {what}; last plausible state at t = {t_last:.4f} s: {last}. "
+        f"Likely cause: {cause}"
+    )

@@ -20,19 +20,23 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from antagonist.engine.drives import DriveKind, drive_kind
-from antagonist.engine.fixed_step import step_grid
-from antagonist.engine.guards import check_run_size, check_steps
+from antagonist.engine.fixed_step import STATE_OUT_OF_BOUNDS, step_grid
+from antagonist.engine.guards import check_run_size, check_steps, out_of_bounds_message, state_bounds
 from antagonist.engine.system import SystemConstants
 from antagonist.inputs.loads import load_table, total_load_mass
 from antagonist.model.activation_dynamics import activation_states
-from antagonist.model.joint import joint_states
+from antagonist.model.joint import joint_states, plausible_angle_range
 from antagonist.model.states import StateLayout
 
 __all__ = ["PreparedRun", "RunPlan", "prepare", "sample_times", "switch_times", "system_layout"]
 
 
 class PreparedRun(NamedTuple):
-    """A run as the compiled engines see it (one argument, numba-typed)."""
+    """A run as the compiled engines see it (one argument, numba-typed).
+
+    ``lower`` and ``upper`` are the states' plausible bounds (their declared ones,
+    :func:`~antagonist.engine.guards.state_bounds`), checked once per grid interval.
+    """
 
     samples: np.ndarray
     grid: np.ndarray
@@ -42,6 +46,8 @@ class PreparedRun(NamedTuple):
     system: SystemConstants
     drive: Any
     loads: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -88,20 +94,29 @@ class RunPlan:
         return np.zeros(self.kind.memory_size(self.scenario.activation))
 
     def failure(self, code: int, fail: np.ndarray, control: np.ndarray) -> str:
-        """The message for a nonzero code of an engine, ``fail`` = (t, x...)."""
-        t, x = fail[0], fail[1:]
+        """The message for a nonzero code of an engine, ``fail`` = (t, x..., t_last, x_last...)
+        (:func:`~antagonist.engine.fixed_step.fail_size`)."""
+        m = self.run.x0.size
+        t, x, t_last, x_last = fail[0], fail[1 : 1 + m], fail[1 + m], fail[2 + m : 2 + 2 * m]
+        if code == STATE_OUT_OF_BOUNDS:
+            step = None
+            if self.scenario.solver.engine == "fixed":
+                i = int(np.searchsorted(self.run.grid, t_last - 1e-12))
+                i = min(max(i, 0), self.run.substeps.size - 1)
+                step = (self.run.grid[i + 1] - self.run.grid[i]) / self.run.substeps[i]
+            return out_of_bounds_message(self, t, x, t_last, x_last, step)
         if (code == 1 and not np.all(np.isfinite(x[:2]))) or self.kind.failure is None:
-            return (
-                f"the run diverged at t = {t:.4f} s: the state is not finite; state alpha = {x[0]:.6g} rad, "
-                f"omega = {x[1]:.6g} rad/s"
-            )
+            what = "the state is not finite" if not np.all(np.isfinite(x)) else f"the drive stopped it (code {code})"
+            return f"the run diverged at t = {t:.4f} s: {what}; state alpha = {x[0]:.6g} rad, omega = {x[1]:.6g} rad/s"
         row = control[int(np.searchsorted(self.run.samples, t - 1e-12))]
         return self.kind.failure(self.scenario.activation, code, t, x, row)
 
 
 def system_layout(scenario) -> StateLayout:
     """The state vector of ``scenario``: each part's declared states, in order."""
-    parts = [("joint", joint_states(scenario.initial.alpha, scenario.initial.omega))]
+    solver = scenario.solver
+    angles = plausible_angle_range(scenario.plant.joint, solver.max_penetration)
+    parts = [("joint", joint_states(scenario.initial.alpha, scenario.initial.omega, angles, solver.max_speed))]
     if scenario.plant.activation_dynamics.enabled:
         initial = scenario.initial
         parts.append(
@@ -173,6 +188,7 @@ def prepare(scenario) -> RunPlan:
     )
     if scenario.solver.engine == "fixed":
         check_steps(scenario, float(substeps.sum(dtype=float)), grid.size, exact=True)
+    lower, upper = state_bounds(layout)
     # Every array is the run's own: arrays shared by the threads of a batch would have their
     # reference counts updated by all of them at once, which serialises the threads.
     run = PreparedRun(
@@ -184,5 +200,7 @@ def prepare(scenario) -> RunPlan:
         system=system,
         drive=kind.record(scenario.activation),
         loads=load_table(scenario.loads, plant.joint.length),
+        lower=lower,
+        upper=upper,
     )
     return RunPlan(run=run, scenario=scenario, layout=layout, kind=kind, switches=switches)

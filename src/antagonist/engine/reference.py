@@ -5,12 +5,17 @@ The same prepared run and the same kernels as the fixed-step engine
 The integrator restarts at every switch time of the inputs and, for a drive that holds
 its command between samples (a sampled-data controller), at every sample; a schedule's
 samples are only recorded (``t_eval``).
+
+Every recorded sample and every segment's end is checked against the states' plausible
+bounds (:mod:`antagonist.engine.guards`); a state outside them stops the run with the
+last plausible state.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from antagonist.engine.guards import out_of_bounds_message
 from antagonist.engine.prepare import RunPlan
 from antagonist.errors import SimulationError
 
@@ -21,9 +26,16 @@ def _failure(sol, a, y) -> SimulationError:
     t = sol.t[-1] if sol.t.size else a
     state = sol.y[:, -1] if sol.y.size else y
     return SimulationError(
-        f"integration failed near t = {t:.6g} s ({sol.message}); state alpha = {state[0]:.6g} rad, "
+        f"integration failed after t = {t:.6g} s ({sol.message}); last state alpha = {state[0]:.6g} rad, "
         f"omega = {state[1]:.6g} rad/s"
     )
+
+
+def _first_implausible(values, lower, upper) -> int:
+    """Index of the first column of ``values`` (states x times) with a state out of bounds, or -1."""
+    ok = np.isfinite(values) & (values >= lower[:, None]) & (values <= upper[:, None])
+    bad = np.flatnonzero(~ok.all(axis=0))
+    return int(bad[0]) if bad.size else -1
 
 
 def run_reference(plan: RunPlan):
@@ -60,7 +72,7 @@ def run_reference(plan: RunPlan):
         if holds and is_sample[i]:
             code = sample_drive_kernel(a, k == 0, y, held, sc, drive, loads, memory, control[k])
             if code:
-                fail = np.concatenate([[a], y])
+                fail = np.concatenate([[a], y, [a], y])
                 raise SimulationError(plan.failure(int(code), fail, control))
             states[k], excitations[k] = y, held
             k += 1
@@ -84,7 +96,11 @@ def run_reference(plan: RunPlan):
             t_eval = samples[inside] if last else np.append(samples[inside], b)
         sol = solve_ivp(rhs, (a, b), y, t_eval=t_eval, **kwargs)
         nfev += sol.nfev
-        if sol.status != 0 or not np.all(np.isfinite(sol.y)):
+        j = _first_implausible(sol.y, run.lower, run.upper) if sol.y.size else -1
+        if j >= 0:
+            t_last, x_last = (sol.t[j - 1], sol.y[:, j - 1]) if j > 0 else (a, y)
+            raise SimulationError(out_of_bounds_message(plan, sol.t[j], sol.y[:, j], t_last, x_last))
+        if sol.status != 0:
             raise _failure(sol, a, y)
         if not holds:
             m = int(inside.sum())

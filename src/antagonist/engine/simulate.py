@@ -21,6 +21,7 @@ import time as _time
 
 import numpy as np
 
+from antagonist.engine.fixed_step import fail_size
 from antagonist.engine.prepare import RunPlan, prepare
 from antagonist.engine.reference import run_reference
 from antagonist.engine.results import SIGNAL_UNITS, SimulationResult
@@ -34,14 +35,15 @@ def run_fixed(plan: RunPlan, states=None, excitations=None, control=None):
     """Run the fixed-step kernel on a prepared run; returns (states, excitations, control, code, fail).
 
     One row per drive sample; ``code`` is 0 or the kernel's failure code, ``fail`` the
-    (t, x...) where it stopped. Output arrays may be passed in to be reused.
+    (t, x..., t_last, x_last...) where it stopped (:func:`~antagonist.engine.fixed_step.fail_size`).
+    Output arrays may be passed in to be reused.
     """
     run = plan.run
     n, m = run.samples.size, run.x0.size
     states = np.empty((n, m)) if states is None else states
     excitations = np.empty((n, 2)) if excitations is None else excitations
     control = np.empty((n, len(plan.kind.signals))) if control is None else control
-    fail = np.zeros(1 + m)
+    fail = np.zeros(fail_size(m))
     code = plan.engine.run_fixed_step_kernel(run, run.x0.copy(), plan.new_memory(), states, excitations, control, fail)
     return states, excitations, control, code, fail
 
