@@ -45,9 +45,9 @@ class PDRecord(NamedTuple):
     coactivation: float
 
 
-def pd_command(drive, t, t_window, held):
-    """Between samples the command is held."""
-    return held[0], held[1]
+def pd_command(drive, t_window, held):
+    """Between samples the command is held: constants (u1, 0, u2, 0) over the interval, span 0."""
+    return held[0], 0.0, held[1], 0.0, 0.0, 0.0
 
 
 def pd_sample(drive, t, x, tau_load, pc, memory, row, held):

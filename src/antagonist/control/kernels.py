@@ -328,9 +328,9 @@ def divergence_message(code: int, t: float, alpha: float, omega: float, row, lim
     return f"the run diverged at t = {t:.4f} s: {what}; state alpha = {alpha:.6g} rad, omega = {omega:.6g} rad/s"
 
 
-def controller_command(drive, t, t_window, held):
-    """Between samples the controller's output is held (zero-order hold)."""
-    return held[0], held[1]
+def controller_command(drive, t_window, held):
+    """Between samples the controller's output is held (zero-order hold): constants over the interval."""
+    return held[0], 0.0, held[1], 0.0, 0.0, 0.0
 
 
 def controller_sample(drive, t, x, tau_load, pc, memory, row, held):

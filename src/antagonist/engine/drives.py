@@ -3,8 +3,12 @@
 A *drive* gives the muscles their excitations (u1, u2). It has a kernel record (a
 NamedTuple of numbers and arrays) and two functions that numba compiles into the engines:
 
-``command(drive, t, t_window, held) -> (u1, u2)``
-    the excitations at time t inside a step (``held``: what the last sample set);
+``command(drive, t_window, held) -> (u1, d1, u2, d2, t0, span)``
+    the excitations over the grid interval containing ``t_window`` (``held``: what the
+    last sample set), as an affine function of time: u_i(t) = u_i + ((t − t0) / span) d_i,
+    or the constants u_i where ``span`` is 0. The engines evaluate it once per interval
+    and the RK4 stages see only these six numbers; a drive whose command bends between
+    samples must list the bends as switch times, so that they become grid points;
 ``sample(drive, t, x, tau_load, pc, memory, row, held) -> code``
     what happens at each of the drive's samples: a schedule only records its value; a
     controller measures the state x and the load torque, updates its ``memory`` in place,
@@ -88,7 +92,7 @@ _COMMANDS: dict[type, Callable] = {}
 _SAMPLES: dict[type, Callable] = {}
 
 
-def drive_command(drive, t, t_window, held):  # pragma: no cover - replaced by the overload in compiled code
+def drive_command(drive, t_window, held):  # pragma: no cover - replaced by the overload in compiled code
     raise NotImplementedError("drive_command runs in compiled code only")
 
 
@@ -101,11 +105,11 @@ def _kind_of(record_type_numba, table):
 
 
 @overload(drive_command)
-def _drive_command(drive, t, t_window, held):
+def _drive_command(drive, t_window, held):
     return _kind_of(drive, _COMMANDS)
 
 
-@overload(drive_sample)
+@overload(drive_sample, inline="always")
 def _drive_sample(drive, t, x, tau_load, pc, memory, row, held):
     return _kind_of(drive, _SAMPLES)
 

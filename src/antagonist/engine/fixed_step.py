@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from antagonist._jit import array_kernel, loop_kernel
-from antagonist.engine.drives import drive_sample
+from antagonist.engine.drives import drive_command, drive_sample
 from antagonist.engine.system import MOTION, events_kernel, system_rhs_kernel, system_start_kernel
 from antagonist.inputs.loads import external_torque_kernel
 
@@ -78,7 +78,7 @@ WORK_ROWS = 3
 
 
 @array_kernel
-def rk4_step_kernel(t, h, t_window, x, out, held, sc, drive, loads, contacts, work):
+def rk4_step_kernel(t, h, t_window, x, out, command, sc, loads, contacts, work):
     """One classical Runge-Kutta step from x at t over h, the contacts held; the result into ``out``.
 
     ``out`` may be ``x`` itself. ``work`` is scratch of shape (WORK_ROWS, len(x)).
@@ -88,7 +88,7 @@ def rk4_step_kernel(t, h, t_window, x, out, held, sc, drive, loads, contacts, wo
         work[1, j] = 0.0
         work[2, j] = x[j]
     for stage in range(4):
-        system_rhs_kernel(t + _NODES[stage] * h, t_window, work[2], held, sc, drive, loads, contacts, work[0])
+        system_rhs_kernel(t + _NODES[stage] * h, t_window, work[2], command, sc, loads, contacts, work[0])
         for j in range(n):
             work[1, j] += _WEIGHTS[stage] * work[0, j]
         if stage < 3:
@@ -103,7 +103,7 @@ _MAX_EVENTS_PER_STEP = 8
 
 
 @array_kernel
-def hybrid_step_kernel(t, h, t_window, x, held, sc, drive, loads, word, work, trial):
+def hybrid_step_kernel(t, h, t_window, x, command, sc, loads, word, work, trial):
     """An RK4 step of size h (x updated in place) that stops wherever the right-hand side is not smooth.
 
     Those instants are where a contact (joint stop, obstacle) switches on or off, a jump
@@ -113,17 +113,17 @@ def hybrid_step_kernel(t, h, t_window, x, held, sc, drive, loads, word, work, tr
     the step. If the word at the end differs, :func:`step_through_events_kernel` redoes
     the step event by event. Returns the new event word.
     """
-    rk4_step_kernel(t, h, t_window, x, trial, held, sc, drive, loads, word & ~MOTION, work)
+    rk4_step_kernel(t, h, t_window, x, trial, command, sc, loads, word & ~MOTION, work)
     end = events_kernel(t_window, trial, sc, loads)
     if end == word:
         for j in range(x.shape[0]):
             x[j] = trial[j]
         return end
-    return step_through_events_kernel(t, h, t_window, x, held, sc, drive, loads, word, work, trial)
+    return step_through_events_kernel(t, h, t_window, x, command, sc, loads, word, work, trial)
 
 
 @loop_kernel
-def step_through_events_kernel(t, h, t_window, x, held, sc, drive, loads, word, work, trial):
+def step_through_events_kernel(t, h, t_window, x, command, sc, loads, word, work, trial):
     """The rare path of :func:`hybrid_step_kernel`: a step over which the event word changes.
 
     The switching instant is found by bisection on the held-contact trajectory (each trial
@@ -134,7 +134,7 @@ def step_through_events_kernel(t, h, t_window, x, held, sc, drive, loads, word, 
     remaining = h
     for _ in range(_MAX_EVENTS_PER_STEP):
         held_word = word & ~MOTION
-        rk4_step_kernel(t, remaining, t_window, x, trial, held, sc, drive, loads, held_word, work)
+        rk4_step_kernel(t, remaining, t_window, x, trial, command, sc, loads, held_word, work)
         if events_kernel(t_window, trial, sc, loads) == word:
             for j in range(x.shape[0]):
                 x[j] = trial[j]
@@ -142,18 +142,18 @@ def step_through_events_kernel(t, h, t_window, x, held, sc, drive, loads, word, 
         lo, hi = 0.0, remaining
         for _ in range(_LOCATE_ITERATIONS):
             mid = 0.5 * (lo + hi)
-            rk4_step_kernel(t, mid, t_window, x, trial, held, sc, drive, loads, held_word, work)
+            rk4_step_kernel(t, mid, t_window, x, trial, command, sc, loads, held_word, work)
             if events_kernel(t_window, trial, sc, loads) == word:
                 lo = mid
             else:
                 hi = mid
-        rk4_step_kernel(t, hi, t_window, x, x, held, sc, drive, loads, held_word, work)
+        rk4_step_kernel(t, hi, t_window, x, x, command, sc, loads, held_word, work)
         word = events_kernel(t_window, x, sc, loads)
         t += hi
         remaining -= hi
         if remaining <= 0.0:
             return word
-    rk4_step_kernel(t, remaining, t_window, x, x, held, sc, drive, loads, -1, work)
+    rk4_step_kernel(t, remaining, t_window, x, x, command, sc, loads, -1, work)
     return events_kernel(t_window, x, sc, loads)
 
 
@@ -213,9 +213,10 @@ def run_fixed_step_kernel(run, x, memory, states, excitations, control, fail):
         t_window = t + 0.5 * span
         for j in range(n_states):  # the last state known to be in bounds, for the message
             fail[2 + n_states + j] = x[j]
+        command = drive_command(drive, t_window, held)  # the drive's command over this interval
         word = events_kernel(t_window, x, sc, loads)
         for s in range(m):
-            word = hybrid_step_kernel(t + s * h, h, t_window, x, held, sc, drive, loads, word, work, trial)
+            word = hybrid_step_kernel(t + s * h, h, t_window, x, command, sc, loads, word, work, trial)
         inside = True
         for j in range(n_states):  # NaN compares false: it fails too
             inside &= (lower[j] <= x[j]) & (x[j] <= upper[j]) & np.isfinite(x[j])

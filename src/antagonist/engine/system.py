@@ -31,6 +31,7 @@ from antagonist.inputs.loads import (
     load_torque_kernel,
     obstacle_contact_kernel,
 )
+from antagonist.inputs.schedule import piece_value_kernel
 from antagonist.model.activation_dynamics import ActivationConstants, activation_rate_kernel
 from antagonist.model.constants import PlantConstants
 from antagonist.model.joint import (
@@ -77,16 +78,17 @@ def muscle_activations_kernel(x, u1, u2, sc):
 
 
 @array_kernel
-def system_rhs_kernel(t, t_window, x, held, sc, drive, loads, contacts, dx):
+def system_rhs_kernel(t, t_window, x, command, sc, loads, contacts, dx):
     """dx/dt of the whole system at time t, written into ``dx``.
 
-    ``held`` is what the drive's last sample set; ``t_window`` (a time strictly inside the
+    ``command`` is the drive's command over the current grid interval (six numbers, see
+    :mod:`antagonist.engine.drives`); ``t_window`` (a time strictly inside the
     current segment between switch times) decides which loads are active. ``contacts =
     -1`` lets every contact (stops, obstacles) follow the state; a word from
     :func:`contacts_kernel` holds them fixed, which the fixed-step engine does over a step
     so that each step sees one smooth right-hand side.
     """
-    u1, u2 = drive_command(drive, t, t_window, held)
+    u1, u2 = piece_value_kernel(t, command)
     i = sc.activation_at
     if i >= 0:  # activation dynamics: the muscles' activations are states
         dx[i] = activation_rate_kernel(u1, x[i], sc.activation)
@@ -199,5 +201,8 @@ def outputs_over_samples_kernel(t, states, excitations, sc, loads, row_owner, ou
 
 @loop_kernel
 def system_rhs(t, t_window, x, held, sc, drive, loads, dx):
-    """:func:`system_rhs_kernel` with every contact following the state, callable from Python."""
-    system_rhs_kernel(t, t_window, x, held, sc, drive, loads, -1, dx)
+    """:func:`system_rhs_kernel` with every contact following the state, callable from Python.
+
+    The drive's command is that of the interval containing ``t_window``, given ``held``.
+    """
+    system_rhs_kernel(t, t_window, x, drive_command(drive, t_window, held), sc, loads, -1, dx)

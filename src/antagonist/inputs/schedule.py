@@ -18,7 +18,15 @@ from antagonist.errors import ValidationError
 from antagonist.inputs.drive import DriveSpec
 from antagonist.validation import UNIT_INTERVAL, Bounds, Validated, param
 
-__all__ = ["ActivationSchedule", "ScheduleDrive", "activation_kernel", "schedule_command", "schedule_sample"]
+__all__ = [
+    "ActivationSchedule",
+    "ScheduleDrive",
+    "activation_kernel",
+    "piece_value_kernel",
+    "schedule_command",
+    "schedule_piece_kernel",
+    "schedule_sample",
+]
 
 
 @dataclass(frozen=True)
@@ -87,22 +95,40 @@ class ScheduleDrive(NamedTuple):
 
 
 @array_kernel
-def activation_kernel(t, t_window, table, linear):
-    """(a1, a2) of a schedule table at time ``t``; ``t_window`` picks the interval (see loads)."""
+def schedule_piece_kernel(t_window, table, linear):
+    """The schedule over the interval containing ``t_window``, as an affine function of time.
+
+    Returns (a1, d1, a2, d2, t0, span): a_i(t) = a_i + ((t − t0) / span) d_i, or the
+    constants a_i where ``span`` is 0 (held values, before the first knot, after the last).
+    """
     n = table.shape[0]
     i = 0
     while i + 1 < n and table[i + 1, 0] <= t_window:
         i += 1
     if (not linear) | (i + 1 >= n) | (t_window < table[0, 0]):
-        return table[i, 1], table[i, 2]
+        return table[i, 1], 0.0, table[i, 2], 0.0, 0.0, 0.0
     t0, t1 = table[i, 0], table[i + 1, 0]
-    w = (t - t0) / (t1 - t0)
-    return table[i, 1] + w * (table[i + 1, 1] - table[i, 1]), table[i, 2] + w * (table[i + 1, 2] - table[i, 2])
+    return table[i, 1], table[i + 1, 1] - table[i, 1], table[i, 2], table[i + 1, 2] - table[i, 2], t0, t1 - t0
 
 
-def schedule_command(drive, t, t_window, held):
-    """The drive's command: the schedule's (u1, u2) at t (compiled into the engines)."""
-    return activation_kernel(t, t_window, drive.table, drive.linear)
+@array_kernel
+def piece_value_kernel(t, piece):
+    """(u1, u2) at time t of a piece from :func:`schedule_piece_kernel` (or a drive's interval command)."""
+    if piece[5] == 0.0:
+        return piece[0], piece[2]
+    w = (t - piece[4]) / piece[5]
+    return piece[0] + w * piece[1], piece[2] + w * piece[3]
+
+
+@array_kernel
+def activation_kernel(t, t_window, table, linear):
+    """(a1, a2) of a schedule table at time ``t``; ``t_window`` picks the interval (see loads)."""
+    return piece_value_kernel(t, schedule_piece_kernel(t_window, table, linear))
+
+
+def schedule_command(drive, t_window, held):
+    """The drive's command over the grid interval containing ``t_window`` (compiled into the engines)."""
+    return schedule_piece_kernel(t_window, drive.table, drive.linear)
 
 
 def schedule_sample(drive, t, x, tau_load, pc, memory, row, held):
