@@ -9,6 +9,8 @@ from antagonist.errors import ValidationError
 
 __all__ = ["bundled_scenario", "bundled_scenarios", "bundled_sweep", "bundled_sweeps", "resolve_file"]
 
+_MAX_NAME = 4096  # the longest path most systems take (PATH_MAX)
+
 
 def bundled_scenarios() -> list[str]:
     """Names of the shipped scenarios, e.g. ``["fig3-high", "fig3-low", ...]``."""
@@ -21,7 +23,7 @@ def bundled_scenario(name: str) -> Path:
     path = resources.files("antagonist") / "scenarios" / f"{name}.toml"
     if not path.is_file():
         raise ValidationError(
-            "scenario", f"no shipped scenario named {name!r}; shipped: {', '.join(bundled_scenarios())}"
+            "scenario", f"no shipped scenario named {_brief(name)}; shipped: {', '.join(bundled_scenarios())}"
         )
     return Path(str(path))
 
@@ -37,14 +39,28 @@ def bundled_sweep(name: str) -> Path:
     path = resources.files("antagonist") / "sweeps" / f"{name}.toml"
     if not path.is_file():
         shipped = ", ".join(bundled_sweeps())
-        raise ValidationError("sweep", f"no shipped sweep named {name!r}; shipped: {shipped}")
+        raise ValidationError("sweep", f"no shipped sweep named {_brief(name)}; shipped: {shipped}")
     return Path(str(path))
+
+
+def _brief(name: str) -> str:
+    return repr(name if len(name) <= 60 else name[:57] + "...")
 
 
 def resolve_file(text: str, kind: str, folder: Path | None = None) -> Path:
     """A file named on the command line or in a sweep: a path if it looks like one (``.toml``,
     a ``/``, or an existing file, relative to ``folder``), else a shipped ``kind`` by name."""
+    if not isinstance(text, str) or not text or "\0" in text or len(text) > _MAX_NAME:
+        raise ValidationError(
+            kind,
+            f"must be a file path or a shipped {kind}'s name (no NUL, at most {_MAX_NAME} characters), "
+            f"got {_brief(text) if isinstance(text, str) else repr(text)[:60]}",
+        )
     path = Path(text) if folder is None or Path(text).is_absolute() else Path(folder) / text
-    if path.suffix == ".toml" or path.exists() or "/" in text:
+    try:
+        exists = path.exists()
+    except OSError:  # e.g. a name too long for the file system: read it as a path, and fail there
+        exists = True
+    if path.suffix == ".toml" or exists or "/" in text:
         return path
     return bundled_scenario(text) if kind == "scenario" else bundled_sweep(text)

@@ -16,14 +16,13 @@ Errors name the key path: ``loads[1].duration: must be > 0 [s], got -0.02``.
 from __future__ import annotations
 
 import dataclasses
-import tomllib
 from pathlib import Path
 from typing import Any
 
 from antagonist.errors import ValidationError
 from antagonist.inputs.loads import LOAD_TYPES, Load
 from antagonist.inputs.schedule import ActivationSchedule
-from antagonist.keypaths import flatten_keys, with_changes
+from antagonist.keypaths import check_tree, flatten_keys, with_changes
 from antagonist.model.activation_dynamics import ActivationDynamics
 from antagonist.model.parameters import PlantParams
 from antagonist.model.presets import PRESETS, preset
@@ -31,7 +30,7 @@ from antagonist.scenario.bundled import resolve_file
 from antagonist.scenario.controller_table import controller_from_table
 from antagonist.scenario.model import EquilibriumActivation, InitialState, OutputOptions, Scenario, SolverOptions
 from antagonist.scenario.resolve import resolve_scenario
-from antagonist.scenario.tables import build, construct, list_of_tables, reject_unknown, require_table
+from antagonist.scenario.tables import build, construct, list_of_tables, read_toml, reject_unknown, require_table
 
 __all__ = ["SCHEMA_VERSION", "load_scenario", "read_scenario", "read_scenario_file", "scenario_from_dict"]
 
@@ -60,19 +59,12 @@ def read_scenario_file(path: str | Path) -> dict[str, Any]:
     Raises
     ------
     ValidationError
-        If the file is missing, unreadable or not valid TOML.
+        If the file is missing, unreadable, not a regular file, larger than
+        :data:`~antagonist.scenario.tables.MAX_FILE_BYTES`, not valid TOML, or nested deeper
+        than :data:`~antagonist.keypaths.MAX_DEPTH` tables and arrays.
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ValidationError(str(path), "scenario file not found") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise ValidationError(str(path), f"cannot read the scenario file ({err})") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise ValidationError(str(path), f"invalid TOML: {err}") from None
+    data = read_toml(path, "scenario")
     data.setdefault("name", path.stem)
     return data
 
@@ -137,6 +129,7 @@ def scenario_from_dict(data: dict[str, Any]) -> Scenario:
     (:func:`~antagonist.scenario.resolve.resolve_scenario` solves it).
     """
     require_table("", data)
+    check_tree(data)  # data from Python, not only from a file: no recursion on hostile nesting
     _check_schema(data)
     reject_unknown("", data, _TOP_KEYS)
     if "duration" not in data:
