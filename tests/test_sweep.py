@@ -268,7 +268,7 @@ def test_bad_sweep_options(tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
         main(["sweep", str(path), "--workers", "0"])
     assert exc.value.code == 2
-    assert "--workers: must be an integer >= 1, got 0" in capsys.readouterr().err
+    assert "--workers: must be an integer in [1, 256], got '0'" in capsys.readouterr().err
     assert main(["sweep", str(tmp_path / "missing.toml")]) == 2
     assert "sweep file not found" in capsys.readouterr().err
 

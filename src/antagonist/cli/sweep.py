@@ -2,12 +2,42 @@
 
 from __future__ import annotations
 
+import argparse
+import math
 import os
 import sys
 
 from antagonist.cli.common import integer
+from antagonist.errors import ValidationError
 
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as a shell reports it
+
+# The limits of antagonist.experiments.sweep (spec.MAX_POINTS, executors.MAX_WORKERS and
+# MAX_CONNECT_TIMEOUT), spelled out: importing those loads numba, which --help should not
+# pay for. test_hardening_sweeps keeps them equal.
+MAX_POINTS = 1_000_000
+MAX_WORKERS = 256
+MAX_CONNECT_TIMEOUT = 600.0
+
+
+def _workers(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = None
+    if value is None or not 1 <= value <= MAX_WORKERS:
+        raise argparse.ArgumentTypeError(f"must be an integer in [1, {MAX_WORKERS}], got {text!r}")
+    return value
+
+
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not 0 < value <= MAX_CONNECT_TIMEOUT:
+        raise argparse.ArgumentTypeError(f"must be a number of seconds in (0, {MAX_CONNECT_TIMEOUT:g}], got {text!r}")
+    return value
 
 
 def add_parser(subparsers):
@@ -23,13 +53,32 @@ def add_parser(subparsers):
     p.add_argument("sweep", metavar="SWEEP", help="a sweep TOML file, or the name of a shipped one")
     p.add_argument("--out", default="results", metavar="DIR", help="output directory (default: %(default)s)")
     p.add_argument(
-        "--workers", type=integer(1), default=None, metavar="N", help="local worker processes (default: one per core)"
+        "--workers",
+        type=_workers,
+        default=None,
+        metavar="N",
+        help=f"local worker processes, 1 to {MAX_WORKERS} (default: one per core, at most one per task)",
     )
     p.add_argument(
         "--scheduler",
         default=None,
         metavar="ADDRESS",
-        help="run on the Dask distributed scheduler at ADDRESS (tcp://host:port)",
+        help="run on the Dask distributed scheduler at ADDRESS (tcp://host:port, tls://host:port); "
+        "use only a scheduler you trust (docs/sweeps.md)",
+    )
+    p.add_argument(
+        "--connect-timeout",
+        type=_seconds,
+        default=10.0,
+        metavar="SECONDS",
+        help="how long to wait for the scheduler to answer (default: %(default)g s)",
+    )
+    p.add_argument(
+        "--max-points",
+        type=integer(1),
+        default=MAX_POINTS,
+        metavar="N",
+        help="refuse a sweep of more than N points (default: %(default)d)",
     )
     p.add_argument("--resume", action="store_true", help="continue an interrupted run from its checkpoints")
     p.add_argument("--restart", action="store_true", help="discard the checkpoints of an interrupted run, start over")
@@ -40,14 +89,19 @@ def add_parser(subparsers):
 
 
 def command(args) -> int:
+    if args.resume and args.restart:
+        raise ValidationError("--restart", "cannot be combined with --resume")
     from antagonist.experiments.sweep import load_sweep, run_sweep
+    from antagonist.experiments.sweep.executors import check_scheduler
     from antagonist.scenario.bundled import resolve_file
 
-    spec = load_sweep(resolve_file(args.sweep, "sweep"))
-    points = len(spec.points())
+    if args.scheduler is not None:
+        check_scheduler(args.scheduler)
+    spec = load_sweep(resolve_file(args.sweep, "sweep"), max_points=args.max_points)
+    workers = min(args.workers or os.cpu_count() or 1, spec.n_tasks)
     print(
-        f"sweep '{spec.name}': {points} points in {len(spec.tasks())} tasks"
-        + (f" on {args.scheduler}" if args.scheduler else f", {args.workers or os.cpu_count()} worker process(es)"),
+        f"sweep '{spec.name}': {spec.n_points} points in {spec.n_tasks} tasks"
+        + (f" on {args.scheduler}" if args.scheduler else f", {workers} worker process(es)"),
         flush=True,
     )
     try:
@@ -60,12 +114,14 @@ def command(args) -> int:
             restart=args.restart,
             progress=not args.quiet,
             figure=not args.no_figure,
+            connect_timeout=args.connect_timeout,
         )
     except KeyboardInterrupt:
         print(f"interrupted; finished tasks are kept: continue with --resume (--out {args.out})", file=sys.stderr)
         return EXIT_INTERRUPTED
     if outcome.resumed_tasks:
         print(f"resumed: {outcome.resumed_tasks} task(s) from checkpoints, {outcome.ran_tasks} run now")
-    print(f"{points} points in {outcome.wall_time:.1f} s; {outcome.failed_points} failed (see the 'error' variable)")
+    failed = outcome.failed_points
+    print(f"{spec.n_points} points in {outcome.wall_time:.1f} s; {failed} failed (see the 'error' variable)")
     print("wrote " + ", ".join(str(p) for p in outcome.files))
     return 0
