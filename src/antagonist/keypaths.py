@@ -231,11 +231,15 @@ def check_overlaps(paths: list[tuple[str, str]]) -> None:
     would label identical runs with different values), and so is a path that a later one
     replaces with a whole table (``controller.gains.c_s`` before ``controller.gains``). A
     path into a table set earlier (``controller.gains`` then ``controller.gains.c_s``) is fine.
+    Paths that are not key paths are skipped (setting them reports them).
     """
     seen: dict[tuple, str] = {}
     inside: dict[tuple, tuple[tuple, str]] = {}  # a proper prefix of a path seen -> that path
     for path, label in paths:
-        parts = tuple(parse_path(path))
+        try:
+            parts = tuple(parse_path(path))
+        except ValidationError:
+            continue
         if parts in seen:
             raise ValidationError(label, f"sets {path!r}, which {seen[parts]} sets too; set each key path once")
         if parts in inside:

@@ -69,9 +69,12 @@ def read_bytes(path: Path, limit: int) -> bytes:
     ValueError
         Saying why, if it is not a regular file, is too large or cannot be read.
     """
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0)
+    if "\0" in os.fspath(path):
+        raise ValueError("cannot be read (a NUL in its name)")
     try:
         _check_regular(os.stat(path), limit)
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+        fd = os.open(path, flags)
     except FileNotFoundError:
         raise
     except OSError as err:
@@ -95,6 +98,7 @@ def read_bytes(path: Path, limit: int) -> bytes:
 
 
 def _check_regular(st: os.stat_result, limit: int):
+    """ValueError (the message says why) unless ``st`` is a regular file of at most ``limit`` bytes."""
     if not stat.S_ISREG(st.st_mode):
         kind = next((name for test, name in _KINDS if test(st.st_mode)), "not a regular file")
         raise ValueError(f"is {kind}, not a regular file")
@@ -112,31 +116,32 @@ def read_toml(path: str | Path, what: str) -> dict:
         Naming the file (or the key path, for data nested too deeply) and the limit.
     """
     path = Path(path)
+    shown = brief(str(path), 300)  # control characters escaped
     try:
         raw = read_bytes(path, MAX_FILE_BYTES)
     except FileNotFoundError:
-        raise ValidationError(str(path), f"{what} file not found") from None
+        raise ValidationError(shown, f"{what} file not found") from None
     except ValueError as err:
-        raise ValidationError(str(path), f"{err} (a {what} file)") from None
+        raise ValidationError(shown, f"{err} (a {what} file)") from None
     try:
         text = raw.decode("utf-8").removeprefix("\ufeff")
     except UnicodeDecodeError as err:
-        raise ValidationError(str(path), f"cannot read the {what} file (not UTF-8: {err.reason})") from None
+        raise ValidationError(shown, f"cannot read the {what} file (not UTF-8: {err.reason})") from None
     where = _too_deep(text)
     if where is not None:
         line = text.count("\n", 0, where) + 1
         raise ValidationError(
-            f"{path}, line {line}",
+            f"{shown}, line {line}",
             f"keys, arrays or inline tables nested deeper than {MAX_DEPTH} levels (the limit of a {what} file)",
         )
     try:
         data = tomllib.loads(text)
     except RecursionError:  # prevented by _too_deep, but never a traceback
-        raise ValidationError(str(path), f"invalid TOML: nested deeper than {MAX_DEPTH} levels") from None
+        raise ValidationError(shown, f"invalid TOML: nested deeper than {MAX_DEPTH} levels") from None
     except tomllib.TOMLDecodeError as err:
-        raise ValidationError(str(path), f"invalid TOML: {brief(str(err), 200)}") from None
+        raise ValidationError(shown, f"invalid TOML: {brief(str(err), 200)}") from None
     except ValueError:  # Python's limit on the digits of an integer (4300) refused one
-        raise ValidationError(str(path), "invalid TOML: an integer of thousands of digits") from None
+        raise ValidationError(shown, "invalid TOML: an integer of thousands of digits") from None
     check_tree(data)
     return data
 

@@ -184,7 +184,10 @@ def _plant(table) -> tuple[PlantParams, str]:
     plant = preset(name)
     overrides = table.get("overrides", {})
     require_table("params.overrides", overrides)
-    overridden = flatten_keys(overrides)
+    try:
+        overridden = flatten_keys(overrides)
+    except ValidationError as err:
+        raise err.under("params.overrides") from None
     for key, value in overridden.items():
         try:
             plant = plant.replace({key: value})

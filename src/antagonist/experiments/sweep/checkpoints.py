@@ -183,7 +183,10 @@ class Checkpoints:
         if self._discard and self.folder.exists():
             shutil.rmtree(self.folder)
         for path in self._stale:
-            path.unlink(missing_ok=True)
+            if path.is_dir() and not path.is_symlink():
+                shutil.rmtree(path)
+            else:
+                path.unlink(missing_ok=True)
 
     def path(self, index: int) -> Path:
         return self.folder / f"task-{index:06d}.json"

@@ -206,14 +206,14 @@ def sweep_from_dict(
         raise ValidationError("axes", f"axis names must differ, got {names}")
     if mode == "zip" and len({len(a.values) for a in axes}) > 1:
         raise ValidationError("axes", "in mode 'zip' every axis must have the same number of values")
-    for i, axis in enumerate(axes):
-        if axis.name in [m.name for m in metrics]:
-            raise ValidationError(f"axes[{i}].name", f"{axis.name!r} is also a metric's name; names must differ")
-        _check_axis_paths(i, axis, base, changes)
     check_overlaps(
         [(p, f"set.{p}") for p in changes]
         + [(p, _path_key(i, a, j)) for i, a in enumerate(axes) for j, p in enumerate(a.paths)]
     )
+    for i, axis in enumerate(axes):
+        if axis.name in [m.name for m in metrics]:
+            raise ValidationError(f"axes[{i}].name", f"{axis.name!r} is also a metric's name; names must differ")
+        _check_axis_paths(i, axis, base, changes)
 
     figure = head.get("figure")
     if figure is not None and (not isinstance(figure, str) or figure not in SWEEP_FIGURES):
