@@ -6,6 +6,7 @@ again, never merged; worker processes die with their parent.
 """
 
 import contextlib
+import dataclasses
 import errno
 import hashlib
 import json
@@ -515,6 +516,10 @@ def test_python_api_limits(tmp_path):
             run_sweep(spec, tmp_path / "o", progress=False, **kwargs)
     with pytest.raises(ValidationError, match="max_points: must be an integer >= 1"):
         load_sweep(write(tmp_path, STATIC), max_points=0)
+    with pytest.raises(ValidationError, match=r"sweep\.name: must be a file-name-like word"):
+        run_sweep(dataclasses.replace(spec, name=".."), tmp_path / "o", progress=False)
+    with pytest.raises(ValidationError, match="--out: must be a directory path without NUL"):
+        run_sweep(spec, "o\0", progress=False)
     assert not (tmp_path / "o").exists()
     # the command line's copies of the limits (kept there so that --help does not load numba)
     assert cli_sweep.MAX_POINTS == spec_module.MAX_POINTS

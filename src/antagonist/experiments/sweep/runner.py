@@ -31,6 +31,7 @@ from antagonist.experiments.sweep.executors import (
 )
 from antagonist.experiments.sweep.spec import SweepSpec
 from antagonist.experiments.sweep.tasks import run_task
+from antagonist.scenario.tables import check_file_name
 
 __all__ = ["SweepOutcome", "run_sweep"]
 
@@ -96,6 +97,9 @@ def run_sweep(
     workers = check_workers(workers)
     if scheduler is not None:
         scheduler, connect_timeout = check_scheduler(scheduler), check_timeout(connect_timeout)
+    check_file_name("sweep.name", spec.name)  # a SweepSpec made in Python skips load_sweep's checks
+    if "\0" in str(out):
+        raise ValidationError("--out", "must be a directory path without NUL characters")
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise ValidationError("--out", f"{out} exists and is not a directory")
