@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from antagonist.inputs.loads import load_onsets
+from antagonist.outputs import atomic_open, write_text
 
 __all__ = ["SIGNAL_UNITS", "PhaseSummary", "RunSummary", "SimulationResult", "limit_excursions", "settling_time"]
 
@@ -130,16 +131,14 @@ class SimulationResult:
     def to_csv(self, path: str | Path) -> Path:
         """Write the samples as CSV (header: column names; 12 significant digits).
 
-        The file is written to a temporary name and renamed, so an interrupted write never
-        leaves a half-written file.
+        Written atomically (:mod:`antagonist.outputs`): a failed or interrupted write
+        leaves the previous file, if any, and no temporary file.
         """
         path = Path(path)
         data = np.column_stack([self.time, *self.signals.values()])
-        tmp = path.with_name(path.name + ".part")
-        with open(tmp, "w", encoding="utf-8", newline="\n") as fh:
+        with atomic_open(path) as fh:
             fh.write(",".join(self.names) + "\n")
             np.savetxt(fh, data, delimiter=",", fmt="%.12g")
-        tmp.replace(path)
         return path
 
     def summary(self) -> RunSummary:
@@ -158,11 +157,8 @@ class SimulationResult:
         }
 
     def write_metadata(self, path: str | Path) -> Path:
-        path = Path(path)
-        tmp = path.with_name(path.name + ".part")
-        tmp.write_text(json.dumps(_jsonable(self.metadata()), indent=2) + "\n", encoding="utf-8")
-        tmp.replace(path)
-        return path
+        """Write :meth:`metadata` as indented JSON, atomically (see :meth:`to_csv`)."""
+        return write_text(path, json.dumps(_jsonable(self.metadata()), indent=2) + "\n")
 
 
 def _jsonable(value):

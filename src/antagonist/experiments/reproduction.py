@@ -30,6 +30,7 @@ from antagonist.experiments.claims import paper_claims
 from antagonist.experiments.report import Report
 from antagonist.experiments.runs import FIG3_CASES, SHIPPED_GAINS, Runs, reference_engine_check
 from antagonist.model.presets import preset
+from antagonist.outputs import atomic_open, output_folder, write_text
 from antagonist.viz.ambiguity_figures import AMBIGUITY_FIGURES
 from antagonist.viz.plotting import save_figure
 
@@ -52,11 +53,9 @@ def write_columns(path: Path, columns: dict[str, np.ndarray]) -> Path:
     """Equal-length columns as CSV (12 significant digits), written atomically."""
     names = list(columns)
     data = np.column_stack([np.asarray(columns[n], dtype=float) for n in names])
-    tmp = path.with_name(path.name + ".part")
-    with open(tmp, "w", encoding="utf-8", newline="\n") as fh:
+    with atomic_open(path) as fh:
         fh.write(",".join(names) + "\n")
         np.savetxt(fh, data, delimiter=",", fmt="%.12g")
-    tmp.replace(path)
     return path
 
 
@@ -110,9 +109,7 @@ def _write_report(out: Path, run: Runs, claims, paper_figs, ambiguity_figs, wall
     md = out / "REPORT.md"
     html_path = out / "report.html"
     for path, text in ((md, rep.to_markdown(out)), (html_path, rep.to_html())):
-        tmp = path.with_name(path.name + ".part")
-        tmp.write_text(text, encoding="utf-8")
-        tmp.replace(path)
+        write_text(path, text)
     return [md, html_path]
 
 
@@ -132,7 +129,9 @@ def reproduce(
     ----------
     out : path
         Output directory (created). Figures go to ``out/figures``; ``REPORT.md`` and
-        ``report.html`` to ``out``.
+        ``report.html`` to ``out``, last. Each file is written atomically; if the run
+        fails, ``out`` holds complete files only, and is removed again if it was made
+        here and nothing was written (:func:`antagonist.outputs.output_folder`).
     params : {"both", "paper", "calibrated"}
         Parameter sets to reproduce with.
     progress : callable, optional
@@ -147,13 +146,12 @@ def reproduce(
     if params not in choices:
         raise ValidationError("--params", f"must be one of {', '.join(choices)}, got {params!r}")
     started = _time.perf_counter()
-    out = Path(out)
-    figdir = out / "figures"
-    try:
-        figdir.mkdir(parents=True, exist_ok=True)
-    except OSError as err:
-        raise ValidationError("--out", f"cannot create the output directory ({err})") from None
-    run = Runs(choices[params])
+    with output_folder(out, "--out") as folder, output_folder(folder / "figures", "--out") as figdir:
+        return _reproduce(folder, figdir, choices[params], progress, check_reference, started)
+
+
+def _reproduce(out: Path, figdir: Path, params, progress, check_reference: bool, started: float) -> ReproductionResult:
+    run = Runs(params)
     say = progress or (lambda _line: None)
     files: list[Path] = []
     paper_figs: list[tuple] = []

@@ -10,6 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
+from antagonist.outputs import atomic_path
+
 __all__ = [
     "add_caption",
     "plot_activations",
@@ -233,20 +235,24 @@ def add_caption(fig, text: str):
 def save_figure(fig, path: str | Path, *, formats=("png",), dpi: int = 150) -> list[Path]:
     """Save ``fig`` as ``path`` with each suffix in ``formats``, atomically, then close it.
 
-    Metadata that would change between runs (creation date, software version) is left
-    out so that repeated runs give identical files.
+    Each file is written to a temporary name and renamed into place
+    (:mod:`antagonist.outputs`): a failed save (a full disk, Ctrl-C) leaves the previous
+    file, if any, and no temporary file; the figure is closed either way. Metadata that
+    would change between runs (creation date, software version) is left out so that
+    repeated runs give identical files.
     """
     plt = pyplot()
     base = Path(path)
     written = []
-    for fmt in formats:
-        target = base.with_suffix("." + fmt)
-        tmp = target.with_name(target.name + ".part")
-        meta = {"Software": None} if fmt == "png" else {"Date": None, "Creator": None} if fmt == "svg" else {}
-        if fmt == "svg":
-            plt.rcParams["svg.hashsalt"] = "antagonist"
-        fig.savefig(tmp, format=fmt, dpi=dpi, metadata=meta)
-        tmp.replace(target)
-        written.append(target)
-    plt.close(fig)
+    try:
+        for fmt in formats:
+            target = base.with_suffix("." + fmt)
+            meta = {"Software": None} if fmt == "png" else {"Date": None, "Creator": None} if fmt == "svg" else {}
+            if fmt == "svg":
+                plt.rcParams["svg.hashsalt"] = "antagonist"
+            with atomic_path(target) as tmp:
+                fig.savefig(tmp, format=fmt, dpi=dpi, metadata=meta)
+            written.append(target)
+    finally:
+        plt.close(fig)
     return written

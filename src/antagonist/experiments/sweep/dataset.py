@@ -8,8 +8,8 @@ import numpy as np
 
 from antagonist._version import __version__
 from antagonist.analysis.metrics import METRICS
-from antagonist.experiments.sweep.checkpoints import atomic_write
 from antagonist.experiments.sweep.spec import SweepSpec
+from antagonist.outputs import atomic_path, write_text
 from antagonist.viz.plotting import save_figure
 from antagonist.viz.sweep_figures import SWEEP_FIGURES, plot_sweep
 
@@ -51,14 +51,13 @@ def assemble(spec: SweepSpec, results: list[dict]):
 def write_outputs(spec: SweepSpec, ds, out: Path, *, figure: bool = True) -> list[Path]:
     """NetCDF, CSV and the figure of a sweep's dataset, each written atomically."""
     nc = out / f"{spec.name}.nc"
-    tmp = nc.with_name(nc.name + ".part")
-    ds.to_netcdf(tmp, engine="h5netcdf")
-    tmp.replace(nc)
+    with atomic_path(nc) as tmp:
+        ds.to_netcdf(tmp, engine="h5netcdf")
     csv = out / f"{spec.name}.csv"
     frame = ds.to_dataframe().reset_index()
     order = [a.name for a in spec.axes] + [m.name for m in spec.metrics] + ["error"]
     text = frame[order].to_csv(index=False, float_format="%.12g", lineterminator="\n")
-    atomic_write(csv, text)
+    write_text(csv, text)
     files = [nc, csv]
     if figure:
         draw = SWEEP_FIGURES[spec.figure].draw if spec.figure else plot_sweep
