@@ -9,7 +9,7 @@ from collections.abc import Sequence
 
 from antagonist._version import __version__
 from antagonist.cli import equilibrium, reproduce, run, stiffness, sweep
-from antagonist.cli.common import EXIT_FAILURE, EXIT_USAGE
+from antagonist.cli.common import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_USAGE
 from antagonist.errors import AntagonistError, ValidationError
 
 __all__ = ["build_parser", "main"]
@@ -47,11 +47,19 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit status."""
+    """Run the command line; returns the exit status.
+
+    0: done; 1: the work failed (:class:`~antagonist.errors.AntagonistError`, a file that
+    cannot be written); 2: a bad argument or input, refused before any work; 130:
+    interrupted (Ctrl-C). Errors are one line on stderr, without a traceback.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         return args.run(args)
+    except KeyboardInterrupt:  # Ctrl-C: files are written atomically, so none is left half-written
+        print("interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     except BrokenPipeError:  # output piped into e.g. `head`, which stopped reading
         sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - silence the flush at exit
         return EXIT_FAILURE

@@ -16,8 +16,9 @@ import numpy as np
 from antagonist.errors import ValidationError
 from antagonist.validation import UNIT_INTERVAL, Bounds, check_number
 
-EXIT_USAGE = 2
-EXIT_FAILURE = 1
+EXIT_USAGE = 2  # a bad argument or input file, or an unusable --out: found before any work
+EXIT_FAILURE = 1  # the work failed: a simulation error, a full disk
+EXIT_INTERRUPTED = 130  # Ctrl-C: 128 + SIGINT, as a shell reports it
 
 # The names of antagonist.model.presets.PRESETS, spelled out: importing that module loads
 # numba (through the parameter records), which --help should not pay for. A test keeps

@@ -11,7 +11,11 @@ def add_parser(subparsers):
         help="regenerate every figure and table of the paper, with a report",
         description="Regenerate Figs. 2a, 2b, 3a-c, 7a, 7b and 8 (PNG, SVG and the numbers as CSV) and Tables 1 "
         "and 3, set every number and claim of the paper beside ours in REPORT.md and a self-contained "
-        "report.html, and show the effect of each of the paper's ambiguities in a figure.",
+        "report.html, and show the effect of each of the paper's ambiguities in a figure. DIR is checked "
+        "before the first step. Every file is written atomically (to a temporary name, then renamed): a run "
+        "that fails or is interrupted leaves DIR with complete files only (this run's so far beside older "
+        "ones) and no temporary file, and removes DIR again if it made DIR and wrote nothing; REPORT.md and "
+        "report.html are written last, so they always belong to a run that finished.",
     )
     p.add_argument("--out", default="results", metavar="DIR", help="output directory (default: %(default)s)")
     p.add_argument(
@@ -30,6 +34,9 @@ def add_parser(subparsers):
 
 
 def command(args) -> int:
+    from antagonist.outputs import check_folder
+
+    check_folder(args.out)  # before importing the experiments (numba, matplotlib)
     from antagonist.experiments.reproduction import reproduce
 
     result = reproduce(

@@ -13,7 +13,8 @@ def add_parser(subparsers):
         description="Simulate the scenario in a TOML file (format: docs/scenarios.md) or a "
         "shipped scenario by name (e.g. fig3-high). Writes DIR/NAME.csv (every signal, SI "
         "units), DIR/NAME.json (units, solver info, summary) and DIR/NAME.png (alpha(t) and "
-        "K(t)), then prints a summary.",
+        "K(t)), then prints a summary. DIR is checked before the run; each file is written atomically "
+        "(a failed run leaves complete files only, and no DIR if it made DIR and wrote nothing).",
     )
     p.add_argument("scenario", metavar="SCENARIO", help="a scenario TOML file, or the name of a shipped one")
     p.add_argument("--out", default="results", metavar="DIR", help="output directory (default: %(default)s)")
@@ -36,14 +37,14 @@ def add_parser(subparsers):
 
 
 def command(args) -> int:
-    from pathlib import Path
-
     from antagonist.control.controller import GAIN_PRESETS
     from antagonist.engine.simulate import simulate
     from antagonist.model.presets import PRESETS
+    from antagonist.outputs import check_folder, output_folder
     from antagonist.scenario.bundled import resolve_file
     from antagonist.scenario.core import load_scenario
 
+    check_folder(args.out)
     if args.params is not None and args.params not in PRESETS:
         raise ValidationError("--params", f"unknown preset {args.params!r}; choose one of: {', '.join(PRESETS)}")
     if args.gains is not None and args.gains not in GAIN_PRESETS:
@@ -51,19 +52,17 @@ def command(args) -> int:
             "--gains", f"unknown gain preset {args.gains!r}; choose one of: {', '.join(GAIN_PRESETS)}"
         )
     scenario = load_scenario(resolve_file(args.scenario, "scenario"), params=args.params, gains=args.gains)
-    result = simulate(scenario)
-    out = Path(args.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as err:
-        raise ValidationError("--out", f"cannot create the output directory ({err})") from None
-    written = [result.to_csv(out / f"{scenario.name}.csv"), result.write_metadata(out / f"{scenario.name}.json")]
-    if not args.no_figure:
-        from antagonist.viz.plotting import plot_time_series, save_figure
+    # The folder is made and checked writable before the run, and removed again if the
+    # run fails before writing into it; each file is written atomically.
+    with output_folder(args.out) as out:
+        result = simulate(scenario)
+        written = [result.to_csv(out / f"{scenario.name}.csv"), result.write_metadata(out / f"{scenario.name}.json")]
+        if not args.no_figure:
+            from antagonist.viz.plotting import plot_time_series, save_figure
 
-        title = f"{scenario.name} ({scenario.params_label})"
-        axes = plot_time_series(result, title=title)
-        written += save_figure(axes[0].figure, out / f"{scenario.name}.png")
+            title = f"{scenario.name} ({scenario.params_label})"
+            axes = plot_time_series(result, title=title)
+            written += save_figure(axes[0].figure, out / f"{scenario.name}.png")
     summary = result.summary()
     if args.json:
         print_json({**summary.as_dict(), "files": [str(p) for p in written]})
