@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import sys
 from collections.abc import Sequence
 
@@ -20,12 +21,20 @@ UNITS_HELP = (
     "activations in [0, 1]."
 )
 
+NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)(e[-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
+
 # In the order they are listed by --help.
 COMMANDS = (stiffness, equilibrium, run, reproduce, sweep)
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse, but errors are one line without the usage block."""
+    """argparse, but errors are one line without the usage block, and every negative
+    number is a value (``--alpha -1e-3``, ``--omega -inf``), not an unknown option."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        # argparse's own pattern knows only -1 and -1.5; no option here starts with a digit.
+        self._negative_number_matcher = NEGATIVE_NUMBER
 
     def error(self, message: str):
         message = message.removeprefix("argument ")

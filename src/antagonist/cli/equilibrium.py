@@ -51,7 +51,9 @@ def add_parser(subparsers):
     given.add_argument("--a1", type=ACTIVATION, help="extensor activation in [0, 1]; solve a2")
     given.add_argument("--a2", type=ACTIVATION, help="flexor activation in [0, 1]; solve a1")
     given.add_argument(
-        "--stiffness", type=number(Bounds(), "Nm/rad"), help="wanted joint stiffness [Nm/rad]; solve a1 and a2"
+        "--stiffness",
+        type=number(Bounds(gt=0.0), "Nm/rad"),
+        help="wanted joint stiffness [Nm/rad], > 0; solve a1 and a2",
     )
     p.add_argument(
         "--load-force",

@@ -44,6 +44,8 @@ def command(args) -> int:
     from antagonist.scenario.bundled import resolve_file
     from antagonist.scenario.core import load_scenario
 
+    if not args.scenario.strip():
+        raise ValidationError("SCENARIO", f"must name a scenario file or a shipped scenario, got {args.scenario!r}")
     check_folder(args.out)
     if args.params is not None and args.params not in PRESETS:
         raise ValidationError("--params", f"unknown preset {args.params!r}; choose one of: {', '.join(PRESETS)}")

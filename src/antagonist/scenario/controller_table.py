@@ -67,7 +67,7 @@ def _reference(value, path: str) -> Reference:
     """A reference: a number (constant), ``{times, values}`` (steps), ``{pieces = [...]}``,
     or one piece's table ``{value, slope, amplitude, frequency, phase}``."""
     if isinstance(value, int | float) and not isinstance(value, bool):
-        pieces = [ReferencePiece(value=value)]
+        pieces = [ReferencePiece(value=check_number(path, value, _ANY))]
     elif isinstance(value, dict) and ("times" in value or "values" in value):
         reject_unknown(path, value, {"times", "values"})
         times, values = value.get("times"), value.get("values")
