@@ -13,6 +13,7 @@ import numpy as np
 from antagonist.outputs import atomic_path
 
 __all__ = [
+    "SAVE_STYLE",
     "add_caption",
     "plot_activations",
     "plot_phase_portrait",
@@ -28,6 +29,11 @@ ALPHA_LABEL = "joint angle α [rad]"
 OMEGA_LABEL = "angular velocity ω [rad/s]"
 K_LABEL = "joint stiffness K [Nm/rad]"
 TIME_LABEL = "time t [s]"
+
+#: rcParams in force while a figure is saved. ``svg.hashsalt``: matplotlib names the clip
+#: paths and other shared elements of an SVG by hashing a salt, random by default, so two
+#: saves of one figure would differ; a fixed salt makes them byte-identical.
+SAVE_STYLE = {"svg.hashsalt": "antagonist"}
 
 
 def pyplot():
@@ -232,27 +238,66 @@ def add_caption(fig, text: str):
     fig.text(0.01, 0.004, "\n".join(lines), fontsize=7, color="0.3", ha="left", va="bottom")
 
 
+#: Decimals (of the figure's width and height) the axes' positions are rounded to for the
+#: vector formats: a ten-millionth of a pixel, far below the 6 decimals of a point an SVG shows.
+LAYOUT_DECIMALS = 10
+
+#: Formats saved with the layout rounded (see :func:`_freeze_layout`).
+VECTOR_FORMATS = frozenset({"svg", "svgz", "pdf", "eps", "ps"})
+
+
+def _freeze_layout(fig, dpi: float):
+    """Run the figure's layout engine once at ``dpi``, round the axes' positions, switch it off.
+
+    The constrained layout solves for the axes' positions anew at every draw, and its
+    solution varies in the last bits from process to process (with the memory layout,
+    hence with ``PYTHONHASHSEED``). Those bits reach an SVG through its clip-path ids
+    (hashes of the full-precision clip rectangles) and, near a rounding boundary, its
+    printed coordinates; rounded and fixed, the positions are the same in every run.
+    Raster images are saved before this, with the layout as solved: they do not show
+    the last bits, and the rounding could move a few anti-aliased pixels of dense curves.
+    """
+    if fig.get_layout_engine() is None:
+        return
+    screen_dpi = fig.dpi
+    fig.set_dpi(dpi)  # text extents, hence the layout, depend on the resolution
+    try:
+        fig.draw_without_rendering()
+    finally:
+        fig.set_dpi(screen_dpi)
+    for ax in fig.axes:
+        for which in ("original", "active"):
+            bounds = np.round(ax.get_position(original=which == "original").bounds, LAYOUT_DECIMALS)
+            ax.set_position(bounds.tolist(), which=which)
+    fig.set_layout_engine("none")
+
+
 def save_figure(fig, path: str | Path, *, formats=("png",), dpi: int = 150) -> list[Path]:
     """Save ``fig`` as ``path`` with each suffix in ``formats``, atomically, then close it.
 
     Each file is written to a temporary name and renamed into place
     (:mod:`antagonist.outputs`): a failed save (a full disk, Ctrl-C) leaves the previous
     file, if any, and no temporary file; the figure is closed either way. Metadata that
-    would change between runs (creation date, software version) is left out so that
-    repeated runs give identical files.
+    would change between runs (creation date, software version) is left out, vector
+    formats are saved with the layout rounded (:func:`_freeze_layout`), after the raster
+    ones, and :data:`SAVE_STYLE` fixes the salt of the SVG ids, so that repeated runs
+    give identical files.
     """
     plt = pyplot()
     base = Path(path)
-    written = []
+    written: dict[str, Path] = {}
+    raster = [fmt for fmt in formats if fmt not in VECTOR_FORMATS]
+    vector = [fmt for fmt in formats if fmt in VECTOR_FORMATS]
     try:
-        for fmt in formats:
-            target = base.with_suffix("." + fmt)
-            meta = {"Software": None} if fmt == "png" else {"Date": None, "Creator": None} if fmt == "svg" else {}
-            if fmt == "svg":
-                plt.rcParams["svg.hashsalt"] = "antagonist"
-            with atomic_path(target) as tmp:
-                fig.savefig(tmp, format=fmt, dpi=dpi, metadata=meta)
-            written.append(target)
+        with plt.rc_context(SAVE_STYLE):
+            for fmt in [*raster, *vector]:
+                if vector and fmt == vector[0]:
+                    _freeze_layout(fig, dpi)
+                target = base.with_suffix("." + fmt)
+                meta = {"Software": None} if fmt == "png" else {"Date": None, "Creator": None} if fmt == "svg" else {}
+                with atomic_path(target) as tmp:
+                    fig.savefig(tmp, format=fmt, dpi=dpi, metadata=meta)
+                written[fmt] = target
     finally:
         plt.close(fig)
-    return written
+    return [written[fmt] for fmt in dict.fromkeys(formats)]
