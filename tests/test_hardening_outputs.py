@@ -327,7 +327,7 @@ def test_output_folder_refuses_a_folder_it_cannot_write_in(tmp_path, monkeypatch
 
     monkeypatch.setattr(outputs, "_temporary", refused)
     with (
-        pytest.raises(ValidationError, match=r"cannot write in the folder .*Permission denied"),
+        pytest.raises(ValidationError, match=r"cannot write in the output directory .*Permission denied"),
         output_folder(tmp_path / "new" / "out"),
     ):
         pytest.fail("entered")
@@ -362,7 +362,7 @@ def test_check_folder_creates_nothing(tmp_path):
     [
         ("", "--out: must name a folder, got ''"),
         ("file", "--out: must name a folder, got 'file', which is a file"),
-        ("file/sub", "--out: cannot create the folder 'file/sub': 'file' is a file"),
+        ("file/sub", "--out: cannot create the output directory 'file/sub': 'file' is a file"),
     ],
 )
 def test_a_bad_out_is_refused_before_any_work(tmp_path, monkeypatch, capsys, never_simulated, command, out, fragment):
@@ -382,7 +382,7 @@ def test_an_unwritable_out_is_refused_with_2_before_simulating(tmp_path, monkeyp
     monkeypatch.setattr(outputs, "_temporary", refused)
     code, _, err = call(capsys, ["run", "fig3-low", "--out", tmp_path / "out"])
     assert code == 2
-    assert_one_line(err, "--out: cannot write in the folder")
+    assert_one_line(err, "--out: cannot write in the output directory")
     assert os.listdir(tmp_path) == []
 
 

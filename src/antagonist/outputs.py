@@ -135,7 +135,7 @@ def _probe(folder: Path, key: str):
     try:
         tmp = _temporary(folder / "write-test")
     except OSError as err:
-        raise ValidationError(key, f"cannot write in the folder {str(folder)!r} ({_reason(err)})") from None
+        raise ValidationError(key, f"cannot write in the output directory {str(folder)!r} ({_reason(err)})") from None
     with contextlib.suppress(OSError):
         tmp.unlink()
 
@@ -177,10 +177,11 @@ def output_folder(path: str | os.PathLike, key: str = "--out") -> Iterator[Path]
             except FileExistsError:
                 if not parent.is_dir():  # a file in the way; else made by another process just now
                     raise ValidationError(
-                        key, f"cannot create the folder {str(folder)!r}: {str(parent)!r} is a file"
+                        key, f"cannot create the output directory {str(folder)!r}: {str(parent)!r} is a file"
                     ) from None
             except OSError as err:
-                raise ValidationError(key, f"cannot create the folder {str(folder)!r} ({_reason(err)})") from None
+                reason = _reason(err)
+                raise ValidationError(key, f"cannot create the output directory {str(folder)!r} ({reason})") from None
             else:
                 created.append(parent)
         _probe(folder, key)
