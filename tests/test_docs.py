@@ -107,7 +107,7 @@ def test_scenario_reference_has_every_field_with_its_unit_and_range(scenario_pag
 
 def test_scenario_reference_rows_read_as_expected(scenario_page):
     rows = _rows(scenario_page)
-    assert rows["solver.dt"][1:5] == ["number", "s", "`0.001`", "in (0, 1]"]
+    assert rows["solver.dt"][1:5] == ["number", "s", "`0.001`", "in [1e-07, 1]"]
     assert rows["params.overrides.extensor.v_max"][3] == "`150` (calibrated: `9.26435`)"
     assert rows["controller.gains.c_s"][3] == "`0.25` (sample-sum: `250`)"
     assert rows["loads[i].stop"][3] == "omitted"

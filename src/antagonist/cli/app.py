@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import sys
 from collections.abc import Sequence
 
 from antagonist._version import __version__
 from antagonist.cli import equilibrium, export, reproduce, run, stiffness, sweep
-from antagonist.cli.common import EXIT_FAILURE, EXIT_USAGE
+from antagonist.cli.common import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_USAGE
 from antagonist.errors import AntagonistError, ValidationError
 
 __all__ = ["build_parser", "main"]
@@ -20,12 +21,20 @@ UNITS_HELP = (
     "activations in [0, 1]."
 )
 
+NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)(e[-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
+
 # In the order they are listed by --help.
 COMMANDS = (stiffness, equilibrium, run, reproduce, sweep, export)
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse, but errors are one line without the usage block."""
+    """argparse, but errors are one line without the usage block, and every negative
+    number is a value (``--alpha -1e-3``, ``--omega -inf``), not an unknown option."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        # argparse's own pattern knows only -1 and -1.5; no option here starts with a digit.
+        self._negative_number_matcher = NEGATIVE_NUMBER
 
     def error(self, message: str):
         message = message.removeprefix("argument ")
@@ -47,11 +56,19 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit status."""
+    """Run the command line; returns the exit status.
+
+    0: done; 1: the work failed (:class:`~antagonist.errors.AntagonistError`, a file that
+    cannot be written); 2: a bad argument or input, refused before any work; 130:
+    interrupted (Ctrl-C). Errors are one line on stderr, without a traceback.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         return args.run(args)
+    except KeyboardInterrupt:  # Ctrl-C: files are written atomically, so none is left half-written
+        print("interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     except BrokenPipeError:  # output piped into e.g. `head`, which stopped reading
         sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - silence the flush at exit
         return EXIT_FAILURE
