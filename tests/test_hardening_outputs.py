@@ -738,7 +738,7 @@ def test_negative_numbers_in_any_notation_are_values_not_options(capsys, value):
         ("Fig7", [], "scenario: no shipped scenario named 'Fig7'"),
         ("", [], "SCENARIO: must name a scenario file or a shipped scenario, got ''"),
         ("missing.toml", [], "missing.toml: scenario file not found"),
-        ("{folder}", [], "cannot read the scenario file"),
+        ("{folder}", [], "is a directory, not a regular file"),
         ("{binary}", [], "cannot read the scenario file"),
         ("{broken}", [], "broken.toml"),
         ("fig7", ["--params", "nope"], "--params: unknown preset 'nope'; choose one of: paper, calibrated"),
