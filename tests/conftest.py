@@ -11,7 +11,9 @@ working folder) and compile everything again. ``tests/test_compile_cache.py`` ru
 of the package with cache folders of its own.
 """
 
+import contextlib
 import os
+import signal
 
 import numpy as np
 import pytest
@@ -58,3 +60,19 @@ def reproduction_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("reproduction")
     assert main(["reproduce", "--out", str(out)]) == 0
     return out
+
+
+@contextlib.contextmanager
+def fail_if_blocked(seconds: int):
+    """Raise TimeoutError in the test (instead of hanging the suite) if it blocks for ``seconds``."""
+
+    def expired(*_):
+        raise TimeoutError(f"blocked for {seconds} s")
+
+    previous = signal.signal(signal.SIGALRM, expired)
+    signal.alarm(seconds)
+    try:
+        yield
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)

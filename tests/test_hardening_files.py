@@ -2,7 +2,6 @@
 before anything is computed or written (no output folder), without a traceback or a hang."""
 
 import os
-import signal
 import time
 
 import pytest
@@ -12,6 +11,7 @@ from antagonist.errors import ValidationError
 from antagonist.keypaths import MAX_DEPTH, check_tree, flatten_keys, parse_path, with_changes
 from antagonist.scenario.tables import MAX_FILE_BYTES, read_toml
 from antagonist.scenario.toml import read_scenario_file, scenario_from_dict
+from conftest import fail_if_blocked
 
 OPEN_LOOP = "duration = 0.5\n[activation]\na1 = 0.2\na2 = 0.2\n"
 SWEEP = """
@@ -34,15 +34,8 @@ values = [-0.4, 0.0]
 @pytest.fixture
 def no_hang():
     """Fail (instead of hanging the suite) if a test blocks for more than 20 s."""
-
-    def expired(*_):
-        raise TimeoutError("blocked for 20 s")
-
-    previous = signal.signal(signal.SIGALRM, expired)
-    signal.alarm(20)
-    yield
-    signal.alarm(0)
-    signal.signal(signal.SIGALRM, previous)
+    with fail_if_blocked(20):
+        yield
 
 
 def refused(capsys, argv, fragment, out):

@@ -30,6 +30,7 @@ from antagonist.experiments.sweep import checkpoints as checkpoints_module
 from antagonist.experiments.sweep import executors, load_sweep, run_sweep
 from antagonist.experiments.sweep import spec as spec_module
 from antagonist.scenario.bundled import bundled_sweep
+from conftest import fail_if_blocked
 
 # Four points of a metric that needs no simulation, one task each: fast, and enough tasks
 # to interrupt, corrupt and resume.
@@ -55,15 +56,8 @@ QUIET = ["--quiet", "--no-figure", "--workers", "1"]
 @pytest.fixture(autouse=True)
 def no_hang():
     """Fail (instead of hanging the suite) if a test blocks for more than 120 s."""
-
-    def expired(*_):
-        raise TimeoutError("blocked for 120 s")
-
-    previous = signal.signal(signal.SIGALRM, expired)
-    signal.alarm(120)
-    yield
-    signal.alarm(0)
-    signal.signal(signal.SIGALRM, previous)
+    with fail_if_blocked(120):
+        yield
 
 
 def write(tmp_path, text, name="s.toml") -> Path:
