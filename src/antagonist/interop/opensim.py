@@ -50,7 +50,6 @@ from __future__ import annotations
 
 import math
 import os
-import uuid
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -63,6 +62,7 @@ from antagonist.interop import degroote as dg
 from antagonist.model.joint import joint_stiffness
 from antagonist.model.muscle import force_length_active
 from antagonist.model.parameters import MuscleParams, PlantParams
+from antagonist.outputs import atomic_path
 
 __all__ = ["FITS", "OsimMapping", "OsimMuscle", "import_opensim", "osim_mapping", "to_osim"]
 
@@ -245,6 +245,14 @@ def osim_mapping(source, *, fit: str = "range") -> OsimMapping:
     name, plant, tip_mass, alpha0, omega0 = _source(source)
     j = plant.joint
     r, lo, hi, point_inertia = j.radius, j.alpha_min, j.alpha_max, j.mass * (j.length / 2) ** 2
+    if j.mass <= 0 and tip_mass <= 0:
+        # OpenSim (Simbody) refuses a massless body at the end of a chain of joints, even with
+        # an inertia; a made-up mass would change the model, so the export is refused.
+        raise ValidationError(
+            "joint.mass",
+            "must be > 0 to export to OpenSim, which needs a body with mass on the PinJoint "
+            f"(a massless lever is allowed only with a tip mass), got {j.mass:g}",
+        )
     if j.inertia < point_inertia * (1 - 1e-12):
         wanted = f"must be >= m (l/2)^2 = {point_inertia:g} [kg m^2] (mass centre at l/2)"
         raise ValidationError("joint.inertia", f"{wanted}, got {j.inertia:g}")
@@ -370,17 +378,16 @@ def to_osim(source, path, *, fit: str = "range") -> Path:
     Returns ``path``; raises ImportError if the ``opensim`` package is missing.
     """
     mapping = source if isinstance(source, OsimMapping) else osim_mapping(source, fit=fit)
+    text = os.fspath(path)
+    if not text.strip() or text.endswith(("/", os.sep)) or Path(text).name in ("", ".", ".."):
+        raise ValidationError("path", f"must name a file, got {text!r}")
     osim = import_opensim()
-    path = Path(path)
+    path = Path(text)
     model = _build(osim, mapping)
-    tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex[:8]}.tmp")
-    try:
+    with atomic_path(path) as tmp:
         if not model.printToXML(str(tmp)):
             raise OSError(f"OpenSim could not write {tmp}")
         head, sep, body = tmp.read_text(encoding="utf-8").partition("?>")
         comment = f"<!--\n{mapping.comment()}\n-->"
         tmp.write_text(f"{head}{sep}\n{comment}{body}" if sep else f"{comment}\n{head}", encoding="utf-8")
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
     return path
