@@ -11,6 +11,7 @@ platforms where the ``test`` extra installs it: there a skip would hide a broken
 so they fail.
 """
 
+import dataclasses
 import json
 import math
 import os
@@ -23,6 +24,7 @@ import pytest
 
 import antagonist as ag
 from antagonist.cli import main
+from antagonist.errors import ValidationError
 from antagonist.interop import degroote as dg
 from antagonist.interop.opensim import import_opensim, osim_mapping, to_osim
 
@@ -266,7 +268,7 @@ def test_mapping_numbers_without_opensim():
     assert hi > ag.preset("paper").joint.alpha_max
     curvature = osim_mapping(ag.preset("paper"), fit="curvature")
     assert curvature.extensor.optimal_fiber_length == pytest.approx(0.08 * math.sqrt(-dg.ACTIVE_CURVATURE / 2))
-    with pytest.raises(ag.ValidationError, match="fit"):
+    with pytest.raises(ValidationError, match="fit"):
         osim_mapping(ag.preset("paper"), fit="best")
 
 
@@ -295,3 +297,112 @@ def test_cli_export_without_opensim_is_a_one_line_error(monkeypatch, tmp_path, c
         == 'antagonist export: error: export --osim needs the optional dependency: pip install "antagonist[opensim]"\n'
     )
     assert not path.exists()
+
+
+def _refused(capsys, argv, key):
+    """``argv`` exits 2 with one line on stderr naming ``key``, nothing on stdout, no traceback."""
+    try:
+        status = main(argv)
+    except SystemExit as stop:  # argparse's own refusals
+        status = stop.code
+    assert status == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    lines = captured.err.splitlines()
+    assert len(lines) == 1, captured.err
+    assert lines[0].startswith(f"antagonist export: error: {key}"), lines[0]
+    assert "Traceback" not in captured.err
+    return lines[0]
+
+
+@pytest.mark.parametrize("target", ["", " ", "new/", ".", "..", "new/.."])
+def test_cli_export_osim_must_name_a_file(tmp_path, monkeypatch, capsys, target):
+    monkeypatch.chdir(tmp_path)
+    line = _refused(capsys, ["export", "fig8", "--osim", target], "--osim: must name a file")
+    assert repr(target) in line
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_cli_export_osim_refuses_a_folder_a_file_in_the_way_and_a_device(tmp_path, capsys):
+    _refused(capsys, ["export", "fig8", "--osim", str(tmp_path)], "--osim: must name a file")
+    (tmp_path / "afile").write_text("keep")
+    line = _refused(capsys, ["export", "fig8", "--osim", str(tmp_path / "afile" / "x.osim")], "--osim")
+    assert "is a file" in line
+    _refused(capsys, ["export", "fig8", "--osim", str(tmp_path / "afile" / "sub" / "x.osim")], "--osim")
+    assert (tmp_path / "afile").read_text() == "keep"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["afile"]
+    if os.path.exists("/dev/null"):
+        _refused(capsys, ["export", "fig8", "--osim", "/dev/null"], "--osim: must name a regular file")
+
+
+@pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() == 0, reason="root writes in read-only folders")
+def test_cli_export_osim_in_a_read_only_folder(tmp_path, capsys):
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o555)
+    try:
+        for target in (ro / "x.osim", ro / "sub" / "x.osim"):
+            _refused(capsys, ["export", "fig8", "--osim", str(target)], "--osim: cannot")
+        assert list(ro.iterdir()) == []
+    finally:
+        ro.chmod(0o755)
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="needs Linux's /proc, where no one can write")
+def test_cli_export_osim_where_nothing_can_be_written(capsys):
+    _refused(capsys, ["export", "fig8", "--osim", "/proc/x.osim"], "--osim: cannot write in")
+    _refused(capsys, ["export", "fig8", "--osim", "/proc/antagonist-x/x.osim"], "--osim: cannot create")
+
+
+def _massless(tmp_path, loads=""):
+    path = tmp_path / "m0.toml"
+    path.write_text(
+        'name = "m0"\nduration = 1.0\n[params]\npreset = "calibrated"\noverrides = { joint = { mass = 0.0 } }\n'
+        f"[activation]\na1 = 0.1\na2 = 0.1\n{loads}"
+    )
+    return path
+
+
+def test_cli_export_massless_lever_is_refused_up_front(tmp_path, monkeypatch, capsys):
+    import antagonist.interop.opensim as mod
+
+    def no_opensim():
+        raise AssertionError("OpenSim was loaded for a scenario that cannot be exported")
+
+    monkeypatch.setattr(mod, "import_opensim", no_opensim)
+    target = tmp_path / "new" / "m0.osim"
+    line = _refused(capsys, ["export", str(_massless(tmp_path)), "--osim", str(target)], "joint.mass: must be > 0")
+    assert "OpenSim" in line
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m0.toml"]  # the folder it made is gone
+
+
+def test_massless_lever_with_a_tip_mass_is_exact(osim, tmp_path):
+    """A massless lever welded to a tip mass is a model OpenSim accepts: exported as it is."""
+    base = ag.preset("calibrated")
+    plant = dataclasses.replace(base, joint=dataclasses.replace(base.joint, mass=0.0), tip_mass=1.0)
+    loaded = Loaded(osim, to_osim(plant, tmp_path / "m0.osim"))
+    assert loaded.model.getBodySet().get("lever").getMass() == 0.0
+    with pytest.raises(ValidationError, match=r"joint\.mass"):
+        osim_mapping(dataclasses.replace(plant, tip_mass=0.0))
+
+
+@pytest.mark.parametrize(
+    ("argv", "key"),
+    [
+        (["nope"], "scenario: no shipped scenario named 'nope'"),
+        (["fig88"], "scenario: no shipped scenario named 'fig88'"),
+        ([""], "scenario: must be"),
+        (["missing.toml"], "missing.toml: scenario file not found"),
+        (["fig8", "--fit", "nope"], "--fit: invalid choice"),
+        (["fig8", "--params", "nope"], "--params: invalid choice"),
+    ],
+)
+def test_cli_export_bad_input_is_one_line_and_leaves_nothing(tmp_path, monkeypatch, capsys, argv, key):
+    monkeypatch.chdir(tmp_path)
+    _refused(capsys, ["export", *argv, "--osim", "new/x.osim"], key)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_to_osim_path_must_name_a_file(osim):
+    with pytest.raises(ValidationError, match="path: must name a file"):
+        to_osim(ag.preset("paper"), "")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from antagonist.cli.common import PRESET_NAMES, print_json
 from antagonist.errors import ValidationError
 
@@ -37,22 +39,42 @@ def add_parser(subparsers):
     return p
 
 
-def command(args) -> int:
-    from pathlib import Path
+def check_target(text: str) -> Path:
+    """``--osim`` as the path of a file to write, refused (a :class:`ValidationError`
+    naming ``--osim``) before any work if it cannot be one: empty, a folder, not a
+    regular file, or under something that is not a folder. Creates nothing."""
+    import os
 
+    if not text.strip() or text.endswith(("/", os.sep)) or Path(text).name in ("", ".", ".."):
+        raise ValidationError("--osim", f"must name a file, got {text!r}")
+    path = Path(text)
+    if path.is_dir():
+        raise ValidationError("--osim", f"must name a file, got {text!r}, which is a folder")
+    if path.exists() and not path.is_file():
+        raise ValidationError("--osim", f"must name a regular file, got {text!r}")
+    for parent in path.parents:
+        if parent.exists() and not parent.is_dir():
+            raise ValidationError("--osim", f"cannot write {text!r}: {str(parent)!r} is a file, not a folder")
+    return path
+
+
+def command(args) -> int:
     from antagonist.interop.opensim import import_opensim, osim_mapping, to_osim
+    from antagonist.outputs import output_folder
     from antagonist.scenario.bundled import resolve_file
     from antagonist.scenario.core import load_scenario
 
-    scenario = load_scenario(resolve_file(args.scenario, "scenario"), params=args.params)
-    mapping = osim_mapping(scenario, fit=args.fit)  # validates before anything is imported or written
-    try:
-        import_opensim()
-    except ImportError:
-        raise ValidationError("", MISSING_OPENSIM) from None
-    path = Path(args.osim)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    to_osim(mapping, path)
+    path = check_target(args.osim)
+    # The folder is made and checked writable before any work, and removed again if it was
+    # made here and the export fails (a bad scenario included); the file is written atomically.
+    with output_folder(path.parent, "--osim"):
+        scenario = load_scenario(resolve_file(args.scenario, "scenario"), params=args.params)
+        mapping = osim_mapping(scenario, fit=args.fit)  # validates before OpenSim is imported
+        try:
+            import_opensim()
+        except ImportError:
+            raise ValidationError("", MISSING_OPENSIM) from None
+        to_osim(mapping, path)
     if args.json:
         muscles = {m.name: mapping.properties(m) for m in mapping.muscles}
         print_json(
