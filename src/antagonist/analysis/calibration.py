@@ -31,6 +31,9 @@ def _maximise_over_range(fn: Callable[[np.ndarray], np.ndarray], plant: PlantPar
     Each zoom evaluates 201 points over the two grid cells around the best one, so the
     maximiser is located to (range / 2000) / 100² ≈ 5e-8 rad with three vectorised calls;
     the range's ends are grid points (the maxima of Table 1's quantities sit there).
+    ``scipy.optimize.minimize_scalar(method="bounded")`` is no substitute: it never
+    evaluates the ends, so it misses those maxima (K_max by 1.6e-6 relative at its default
+    tolerance, 1e-8 at xatol = 1e-10), and it finds a local maximum only.
     """
     lo, hi = plant.joint.alpha_min, plant.joint.alpha_max
     grid = np.linspace(lo, hi, _GRID)
