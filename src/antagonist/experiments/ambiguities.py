@@ -20,9 +20,19 @@ from antagonist.model.equilibrium import solve_equilibrium
 from antagonist.model.joint import joint_viscosity
 from antagonist.model.paper import TABLE_1, TABLE_2, TABLE_3
 from antagonist.model.presets import preset
-from antagonist.viz.figures import fig8_phases
+from antagonist.viz.figures import CONVENTIONS, controller_caption, fig8_phases, plant_caption, presets_caption
 
 __all__ = ["AmbiguityEffect", "ambiguity_effects", "ambiguity_notes"]
+
+
+def _gains_footer(scenario, gains_labels, varied: str) -> str:
+    """The footer of a closed-loop ambiguity figure whose runs differ in ``varied`` (the legend says how)."""
+    gains = " and ".join(f"{g} (c_S = {GAIN_PRESETS[g].c_s:g})" for g in gains_labels)
+    return (
+        plant_caption(scenario.plant, scenario.params_label)
+        + f" Gains: {gains}. Scenario {scenario.name}; {varied} as in the legend. "
+        + CONVENTIONS
+    )
 
 
 @dataclass(frozen=True)
@@ -30,7 +40,8 @@ class AmbiguityEffect:
     """One ambiguity's effect, computed.
 
     ``drawing`` holds the keyword arguments of its figure's function in
-    :data:`antagonist.viz.ambiguity_figures.AMBIGUITY_FIGURES` (under ``stem``),
+    :data:`antagonist.viz.ambiguity_figures.AMBIGUITY_FIGURES` (under ``stem``), among
+    them ``footer``, the parameters line under the figure (plant preset, gains),
     ``columns`` the equal-length columns written as ``stem.csv``, ``caption`` the report's
     caption of the figure.
     """
@@ -54,7 +65,13 @@ def _table3_load_mass(runs: Runs) -> AmbiguityEffect:
     )
     return AmbiguityEffect(
         "ambiguity-table3-load-mass",
-        {"a1": a1s, "printed": printed, "with_weight": with_w, "without_weight": without},
+        {
+            "a1": a1s,
+            "printed": printed,
+            "with_weight": with_w,
+            "without_weight": without,
+            "footer": plant_caption(preset("paper"), "paper") + " Equilibrium (11) at ω = 0. " + CONVENTIONS,
+        },
         {"a1": a1s, "a2_printed": printed, "a2_with_weight": with_w, "a2_without_weight": without},
         "Without the load mass's weight in τ_G, a1 = 0 needs a2 < 0 (infeasible); with it, eq. (11) "
         "gives Table 3's values.",
@@ -62,14 +79,20 @@ def _table3_load_mass(runs: Runs) -> AmbiguityEffect:
 
 
 def _vmax_fig3c(runs: Runs) -> AmbiguityEffect:
-    drawn, columns = [], {}
+    drawn, columns, fig3c = [], {}, {}
     for p in ("paper", "calibrated"):
-        res = runs.fig3("high", p)
+        res = fig3c[p] = runs.fig3("high", p)
         drawn.append((p, preset(p).extensor.v_max, res.time, res.alpha))
         columns["time"], columns[f"alpha_{p}"] = res.time, res.alpha
     return AmbiguityEffect(
         "ambiguity-vmax-fig3c",
-        {"runs": drawn, "alpha_star": TABLE_3["alpha_star"]},
+        {
+            "runs": drawn,
+            "alpha_star": TABLE_3["alpha_star"],
+            "footer": presets_caption([(res.scenario.plant, p) for p, res in fig3c.items()])
+            + f" Scenario {res.scenario.name}. "
+            + CONVENTIONS,
+        },
         columns,
         f"With the printed V_max = {TABLE_2['M1']['v_max']:g} m/s the joint's viscosity is "
         f"{TABLE_1['B_max'] / max_viscosity(preset('paper'))[0]:.0f}× below Table 1 and the high case still "
@@ -87,7 +110,13 @@ def _appendix_b(runs: Runs) -> AmbiguityEffect:
     printed_b = b / plant.joint.radius
     return AmbiguityEffect(
         "ambiguity-appendix-b",
-        {"alpha": alpha, "viscosity": b, "viscosity_as_printed": printed_b, "b_max": TABLE_1["B_max"]},
+        {
+            "alpha": alpha,
+            "viscosity": b,
+            "viscosity_as_printed": printed_b,
+            "b_max": TABLE_1["B_max"],
+            "footer": plant_caption(plant, "calibrated") + " a1 = a2 = 1, ω → 0. " + CONVENTIONS,
+        },
         {"alpha": alpha, "viscosity": b, "viscosity_as_printed": printed_b},
         f"The printed expression lacks one factor r = {TABLE_1['r']:g} m: it would be {1 / TABLE_1['r']:.0f}× "
         "too large and in N s. Ours "
@@ -101,7 +130,7 @@ def _eq15(runs: Runs) -> AmbiguityEffect:
     columns = {"time": res.time[m], "a_alpha1": res.a_alpha1[m], "a_alpha2": res.a_alpha2[m], "error": res.error[m]}
     return AmbiguityEffect(
         "ambiguity-eq15",
-        dict(columns),
+        {**columns, "footer": controller_caption(res.scenario)},
         columns,
         "The garbled 'I/I' of (15) read as I for M1 and 1 − I for M2: exactly one α-motor neuron fires "
         "at each sample, switching with the sign of the error.",
@@ -117,7 +146,7 @@ def _adaptation_gain(runs: Runs) -> AmbiguityEffect:
         columns["time"], columns[f"k_star_{gains}"] = r8.time, r8.k_star
     return AmbiguityEffect(
         "ambiguity-adaptation-gain",
-        {"runs": drawn},
+        {"runs": drawn, "footer": _gains_footer(r8.scenario, ("paper", SHIPPED_GAINS), "the gain preset")},
         columns,
         f"Read literally, c_S = {GAIN_PRESETS['paper'].c_s:g} raises K* by at most {k_s_max['paper']:.2g} "
         "Nm/rad anywhere in Fig. 8; with the window integral as a plain sum of 1 ms samples "
@@ -134,7 +163,11 @@ def _offset_sign(runs: Runs) -> AmbiguityEffect:
         columns["time"], columns[f"alpha_{sign}"] = r7.time, r7.alpha
     return AmbiguityEffect(
         "ambiguity-offset-sign",
-        {"runs": drawn, "reference": r7.scenario.activation.position(0.0)},
+        {
+            "runs": drawn,
+            "reference": r7.scenario.activation.position(0.0),
+            "footer": _gains_footer(r7.scenario, (SHIPPED_GAINS,), "the sign of the offset Δα"),
+        },
         columns,
         "With τ_L signed as in (7), the printed Δα = +τ_L/K* moves the "
         "reference against the load (the joint resists); the compliant reading yields to it.",
@@ -150,7 +183,7 @@ def _algebraic_loop(runs: Runs) -> AmbiguityEffect:
         columns["time"], columns[f"a_k_{loop}"] = r7.time[m], r7.a_k[m]
     return AmbiguityEffect(
         "ambiguity-algebraic-loop",
-        {"runs": drawn},
+        {"runs": drawn, "footer": _gains_footer(r7.scenario, (SHIPPED_GAINS,), "the algebraic loop's treatment")},
         columns,
         "Delaying K_comp by one sample gives the PI a one-sample loop gain c_pK dK/da (0.88 at α = −0.3 rad, "
         "above 1 from α ≈ 0 rad): a_K rings at half the sampling rate after every change, here the load's "
@@ -171,7 +204,13 @@ def _collision(runs: Runs) -> AmbiguityEffect:
         columns[f"tau_load_{deriv}_{int(rate)}"] = np.interp(grid, t, r8.load_torque[m])
     return AmbiguityEffect(
         "ambiguity-collision",
-        {"runs": drawn, "obstacle": fig8_phases(r8.scenario)["collision"][2]},
+        {
+            "runs": drawn,
+            "obstacle": fig8_phases(r8.scenario)["collision"][2],
+            "footer": _gains_footer(
+                r8.scenario, (SHIPPED_GAINS,), "the spindle's derivative and the controller's rate"
+            ),
+        },
         columns,
         "At 1 kHz, or with the whole error differentiated ('backward'), "
         "the contact bounces (a 1e-12 rad change of the obstacle moves α by 2e-4 rad and more); with the "
@@ -189,6 +228,11 @@ def _joint_limits(runs: Runs) -> AmbiguityEffect:
             "free": (free.time, free.alpha),
             "stops": (stops.time, stops.alpha),
             "limits": (joint.alpha_min, joint.alpha_max),
+            "footer": plant_caption(stops.scenario.plant, stops.scenario.params_label).replace(
+                "joint stops on", "joint stops on and off"
+            )
+            + f" Scenario {stops.scenario.name}. "
+            + CONVENTIONS,
         },
         {"time": free.time, "alpha_no_stops": free.alpha, "alpha_stops": stops.alpha},
         f"The paper states a working range but no mechanism; without one the low case swings to "

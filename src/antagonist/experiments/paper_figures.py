@@ -20,6 +20,7 @@ from antagonist.viz.figures import control_columns, draw_fig2a, draw_fig2b, draw
 __all__ = [
     "FIG2B_LEVELS",
     "fig2b_stiffness",
+    "fig3_limits",
     "fig3_portrait",
     "figure_2a",
     "figure_2b",
@@ -70,7 +71,23 @@ def fig3_portrait(res):
     return scenario_phase_portrait(scenario, alpha_range=(lo, hi), omega_range=(-w, w), n=(29, 29))
 
 
-def figure_3(case: str, params: str = "calibrated", result=None):
+def _padded(lo: float, hi: float, fraction: float = 0.05) -> tuple[float, float]:
+    pad = fraction * (hi - lo)
+    return lo - pad, hi + pad
+
+
+def fig3_limits(runs) -> dict[str, tuple[float, float]]:
+    """The α and K ranges shared by the top panels of Figs. 3a-c: ``{"alpha": (lo, hi), "k": (lo, hi)}``.
+
+    ``runs`` are the three cases' runs; each range covers every run (and α*) with a 5 %
+    margin, so that the panels compare by eye without reading their tick labels.
+    """
+    alpha = [v for r in runs for v in (float(r.alpha.min()), float(r.alpha.max()), r.scenario.alpha_star)]
+    k = [v for r in runs for v in (float(r.stiffness.min()), float(r.stiffness.max()))]
+    return {"alpha": _padded(min(alpha), max(alpha)), "k": _padded(min(0.0, min(k)), max(k))}
+
+
+def figure_3(case: str, params: str = "calibrated", result=None, limits=None):
     """Fig. 3a/b/c: α(t) and K(t) (top) and the phase portrait with the trajectory (bottom).
 
     Parameters
@@ -80,12 +97,27 @@ def figure_3(case: str, params: str = "calibrated", result=None):
         Parameter preset.
     result : SimulationResult, optional
         A run of the case's scenario to draw (simulated if not given).
+    limits : dict, optional
+        The top panel's ranges, as :func:`fig3_limits` returns. By default those of the
+        three cases with ``params``: the other two cases are simulated (a few ms each),
+        ``result`` standing for its own, so that Figs. 3a-c share their ranges.
     """
     res = simulate(fig3_scenario(case, params)) if result is None else result
     scenario = res.scenario
     letter = next(k for k, v in FIG3_CASES.items() if v == case)
     tip_force = constant_tip_force(scenario.loads, scenario.plant.joint.length)
-    fig = draw_fig3(res, fig3_portrait(res), case=case, letter=letter, tip_force=tip_force)
+    if limits is None:
+        runs = [res if c == case else simulate(fig3_scenario(c, params)) for c in FIG3_CASES.values()]
+        limits = fig3_limits(runs)
+    fig = draw_fig3(
+        res,
+        fig3_portrait(res),
+        case=case,
+        letter=letter,
+        tip_force=tip_force,
+        alpha_limits=limits["alpha"],
+        k_limits=limits["k"],
+    )
     return fig, {"time": res.time, "alpha": res.alpha, "omega": res.omega, "stiffness": res.stiffness}
 
 

@@ -1,7 +1,9 @@
 """The figures that show the effect of each of the paper's ambiguities and misprints (MODEL.md 5).
 
 Each function draws what :mod:`antagonist.experiments.ambiguities` computed (runs and
-curves, passed as arrays) and returns the figure; none simulates or solves.
+curves, passed as arrays) and returns the figure; none simulates or solves. Each takes
+a ``footer``, the parameters line (plant preset, gains) drawn under the figure as under
+the paper's figures.
 :data:`AMBIGUITY_FIGURES` maps each figure's file stem to its function.
 """
 
@@ -9,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from antagonist.viz.plotting import ALPHA_LABEL, K_LABEL, TIME_LABEL, pyplot
+from antagonist.viz.plotting import ALPHA_LABEL, K_LABEL, TIME_LABEL, add_caption, pyplot
 
 __all__ = [
     "AMBIGUITY_FIGURES",
@@ -25,7 +27,12 @@ __all__ = [
 ]
 
 
-def table3_load_mass(a1, printed, with_weight, without_weight):
+def _footer(fig, footer):
+    if footer:
+        add_caption(fig, footer)
+
+
+def table3_load_mass(a1, printed, with_weight, without_weight, *, footer: str | None = None):
     """Table 3's a2 for each a1: as printed, with the tip mass's weight in τ_G, and without it."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 3.6), constrained_layout=True)
@@ -43,10 +50,11 @@ def table3_load_mass(a1, printed, with_weight, without_weight):
     ax.set_ylabel("equilibrium a2 [-]")
     ax.legend(fontsize=7)
     ax.set_title("Table 3: a2 at α* = −0.4 rad, F_L = −15 N, M_L = 3 kg", fontsize=9)
+    _footer(fig, footer)
     return fig
 
 
-def vmax_fig3c(runs, alpha_star):
+def vmax_fig3c(runs, alpha_star, *, footer: str | None = None):
     """Fig. 3c per preset: ``runs`` is ``[(preset, V_max, time, alpha), ...]`` (``paper``, ``calibrated``)."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 3.6), constrained_layout=True)
@@ -58,10 +66,11 @@ def vmax_fig3c(runs, alpha_star):
     ax.set_ylabel(ALPHA_LABEL)
     ax.legend(fontsize=7)
     ax.set_title("V_max: Fig. 3c (high co-activation) with the printed and the calibrated V_max", fontsize=9)
+    _footer(fig, footer)
     return fig
 
 
-def appendix_b(alpha, viscosity, viscosity_as_printed, b_max):
+def appendix_b(alpha, viscosity, viscosity_as_printed, b_max, *, footer: str | None = None):
     """The joint viscosity over α, ours and Appendix B's as printed, against Table 1's ``b_max``."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 3.6), constrained_layout=True)
@@ -74,10 +83,11 @@ def appendix_b(alpha, viscosity, viscosity_as_printed, b_max):
     ax.set_ylabel("joint viscosity B [Nms/rad]")
     ax.legend(fontsize=7)
     ax.set_title("Appendix B: viscosity at full co-activation, ω → 0 (larger side), calibrated plant", fontsize=9)
+    _footer(fig, footer)
     return fig
 
 
-def eq15(time, a_alpha1, a_alpha2, error):
+def eq15(time, a_alpha1, a_alpha2, error, *, footer: str | None = None):
     """The two position activations and the error over a stretch of Fig. 7."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 3.2), constrained_layout=True)
@@ -89,10 +99,11 @@ def eq15(time, a_alpha1, a_alpha2, error):
     ax.set_ylabel("activation [-]")
     ax.legend(fontsize=7)
     ax.set_title("Eq. (15) as read: I = 1 when e < 0 (extensor), else the flexor (Fig. 7, 1-2.6 s)", fontsize=9)
+    _footer(fig, footer)
     return fig
 
 
-def adaptation_gain(runs):
+def adaptation_gain(runs, *, footer: str | None = None):
     """K* over Fig. 8 per gain preset: ``runs`` is ``[(gains, c_S, max K*_S, time, k_star), ...]``."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 3.6), constrained_layout=True)
@@ -109,10 +120,11 @@ def adaptation_gain(runs):
     ax.set_ylabel(K_LABEL)
     ax.legend(fontsize=7)
     ax.set_title("Adaptation gain (17): literal c_S against a sum of 1 ms samples (Fig. 8)", fontsize=9)
+    _footer(fig, footer)
     return fig
 
 
-def offset_sign(runs, reference):
+def offset_sign(runs, reference, *, footer: str | None = None):
     """α over Fig. 7 per sign of (12): ``runs`` is ``[(sign, time, alpha), ...]``; ``reference`` is α*."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 3.6), constrained_layout=True)
@@ -125,10 +137,11 @@ def offset_sign(runs, reference):
     ax.set_ylabel(ALPHA_LABEL)
     ax.legend(fontsize=7)
     ax.set_title("Sign of the compliant offset (12), Fig. 7", fontsize=9)
+    _footer(fig, footer)
     return fig
 
 
-def algebraic_loop(runs):
+def algebraic_loop(runs, *, footer: str | None = None):
     """The co-activation a_K over a stretch of Fig. 7 per treatment: ``runs`` is ``[(loop, time, a_k), ...]``."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 3.6), constrained_layout=True)
@@ -139,10 +152,11 @@ def algebraic_loop(runs):
     ax.set_ylabel("co-activation a_K [-]")
     ax.legend(fontsize=7)
     ax.set_title("The algebraic loop K_comp ← a_K ← e_K: solved, or delayed by one sample (Fig. 7)", fontsize=9)
+    _footer(fig, footer)
     return fig
 
 
-def collision(runs, obstacle):
+def collision(runs, obstacle, *, footer: str | None = None):
     """α and τ_L around the Fig. 8 collision per variant: ``runs`` is
     ``[(derivative, sample_rate, time, alpha, load_torque), ...]``; ``obstacle`` its angle [rad]."""
     plt = pyplot()
@@ -159,10 +173,11 @@ def collision(runs, obstacle):
     ax2.set_xlabel(TIME_LABEL)
     ax1.legend(fontsize=7)
     ax1.set_title("Fig. 8 collision: the spindle's derivative and the controller's rate", fontsize=9)
+    _footer(fig, footer)
     return fig
 
 
-def joint_limits(free, stops, limits):
+def joint_limits(free, stops, limits, *, footer: str | None = None):
     """α of Fig. 3a without and with the hard stops: ``free`` and ``stops`` are ``(time, alpha)``;
     ``limits`` the ends of the working range."""
     plt = pyplot()
@@ -175,6 +190,7 @@ def joint_limits(free, stops, limits):
     ax.set_ylabel(ALPHA_LABEL)
     ax.legend(fontsize=7)
     ax.set_title("Joint limits: Fig. 3a (low co-activation, printed parameters)", fontsize=9)
+    _footer(fig, footer)
     return fig
 
 

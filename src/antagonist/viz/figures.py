@@ -15,10 +15,12 @@ from antagonist.viz.plotting import (
     K_LABEL,
     TIME_LABEL,
     add_caption,
-    plot_activations,
+    plot_controller_output,
     plot_load,
+    plot_muscle_activations,
     plot_phase_portrait,
     plot_position,
+    plot_position_activations,
     plot_stiffness,
     pyplot,
     shade_phases,
@@ -27,6 +29,7 @@ from antagonist.viz.plotting import (
 __all__ = [
     "CONVENTIONS",
     "control_columns",
+    "controller_caption",
     "draw_fig2a",
     "draw_fig2b",
     "draw_fig3",
@@ -36,6 +39,7 @@ __all__ = [
     "fig8_phases",
     "figure_8",
     "plant_caption",
+    "presets_caption",
 ]
 
 CONVENTIONS = "α = 0 horizontal, α > 0 flexion; τ_L > 0 pushes the lever down."
@@ -46,6 +50,23 @@ def plant_caption(plant, label: str) -> str:
     stops = "on" if plant.joint.limits.enabled else "off"
     gravity = "on" if plant.joint.gravity else "off"
     return f"Parameters: {label} (V_max = {v:.4g} m/s); gravity {gravity}; joint stops {stops}."
+
+
+def presets_caption(plants) -> str:
+    """:func:`plant_caption` for several plants ``[(plant, label), ...]`` compared in one figure.
+
+    Gravity and the stops are read from the first plant; the others must agree.
+    """
+    (first, label), *others = plants
+    if not others:
+        return plant_caption(first, label)
+    for plant, other in others:
+        same = plant.joint.gravity == first.joint.gravity and plant.joint.limits.enabled == first.joint.limits.enabled
+        if not same:
+            raise ValueError(f"presets_caption: {other!r} differs from {label!r} in gravity or joint stops")
+    names = " and ".join(f"{lb} (V_max = {pl.extensor.v_max:.4g} m/s)" for pl, lb in plants)
+    rest = plant_caption(first, label).split(";", 1)[1]
+    return f"Parameters: {names};{rest}"
 
 
 def _break_jumps(x, y, tol):
@@ -80,7 +101,8 @@ def draw_fig2a(alpha, forces, passive, *, plant, label: str):
     ax.set_ylabel("normalised muscle force F / F_max [-]")
     ax.set_xlim(alpha[0], alpha[-1])
     ax.set_ylim(0, max(1.15, float(np.nanmax([n1, n2])) * 1.05))
-    ax.legend(fontsize=7, loc="upper left")
+    # Lower left, lifted off the passive curves: the upper left would hide M2's marker at α_min.
+    ax.legend(fontsize=7, loc="lower left", bbox_to_anchor=(0.0, 0.08))
     ax.set_title("Fig. 2a: muscle forces at full activation, ω = 0", fontsize=10)
     ax.grid(alpha=0.3)
     add_caption(fig, plant_caption(plant, label) + " " + CONVENTIONS)
@@ -112,7 +134,7 @@ def draw_fig2b(alpha, stiffness, *, plant, label: str):
     return fig
 
 
-def draw_fig3(res, portrait, *, case: str, letter: str, tip_force: float):
+def draw_fig3(res, portrait, *, case: str, letter: str, tip_force: float, alpha_limits=None, k_limits=None):
     """Fig. 3a/b/c: α(t) and K(t) (top) and the phase portrait with the trajectory (bottom).
 
     Parameters
@@ -125,24 +147,45 @@ def draw_fig3(res, portrait, *, case: str, letter: str, tip_force: float):
         The activation case ('low', 'medium', 'high') and its panel letter, for the title.
     tip_force : float
         The constant tip force of the scenario [N], for the caption.
+    alpha_limits, k_limits : (float, float), optional
+        The y ranges of α and K in the top panel. Figs. 3a-c are drawn with the same
+        ranges (:func:`antagonist.experiments.paper_figures.fig3_limits`) so that their
+        oscillations compare at a glance; by default matplotlib's own.
     """
     plt = pyplot()
     scenario = res.scenario
     fig, (ax_t, ax_p) = plt.subplots(
-        2, 1, figsize=(6.2, 7.6), constrained_layout=True, gridspec_kw={"height_ratios": [1, 1.3]}
+        2, 1, figsize=(6.2, 7.8), constrained_layout=True, gridspec_kw={"height_ratios": [1, 1.3]}
     )
     ax_t.plot(res.time, res.alpha, color="k", lw=1.2, label="α")
-    ax_t.axhline(scenario.alpha_star, color="tab:blue", ls="--", lw=0.9, label=f"α* = {scenario.alpha_star:g} rad")
+    ax_t.axhline(
+        scenario.alpha_star, color="tab:blue", ls="--", lw=0.9, label=f"α* = {scenario.alpha_star:g} rad (equilibrium)"
+    )
+    ax_t.annotate(
+        "α*",
+        (1.0, scenario.alpha_star),
+        xycoords=("axes fraction", "data"),
+        xytext=(-3, 2),
+        textcoords="offset points",
+        ha="right",
+        va="bottom",
+        color="tab:blue",
+        fontsize=8,
+    )
     ax_t.set_xlabel(TIME_LABEL)
     ax_t.set_ylabel(ALPHA_LABEL)
     ax_k = ax_t.twinx()
     ax_k.plot(res.time, res.stiffness, color="tab:green", lw=1.0, label="K (9)")
     ax_k.set_ylabel(K_LABEL, color="tab:green")
     ax_k.tick_params(axis="y", colors="tab:green")
-    for t in res.info["switch_times"]:
-        ax_t.axvline(t, color="tab:orange", lw=0.8, ls=":")
-    lines = ax_t.get_lines()[:2] + ax_k.get_lines()
-    ax_t.legend(lines, [ln.get_label() for ln in lines], fontsize=7, loc="upper right")
+    if alpha_limits is not None:
+        ax_t.set_ylim(*alpha_limits)
+    if k_limits is not None:
+        ax_k.set_ylim(*k_limits)
+    for i, t in enumerate(res.info["switch_times"]):
+        ax_t.axvline(t, color="tab:orange", lw=0.8, ls=":", label="impulse" if i == 0 else None)
+    lines = [ln for ln in ax_t.get_lines() if not ln.get_label().startswith("_")] + ax_k.get_lines()
+    ax_t.legend(lines, [ln.get_label() for ln in lines], fontsize=7, loc="upper right", ncol=2)
     ax_t.grid(alpha=0.3)
     a1, a2 = scenario.activation.a1[0], scenario.activation.a2[0]
     ax_t.set_title(f"Fig. 3{letter}: {case} co-activation, a1 = {a1:.3g}, a2 = {a2:.3f}", fontsize=10)
@@ -151,6 +194,8 @@ def draw_fig3(res, portrait, *, case: str, letter: str, tip_force: float):
         ax_p,
         trajectories=[res],
         working_range=(scenario.plant.joint.alpha_min, scenario.plant.joint.alpha_max),
+        stops=scenario.plant.joint.limits.enabled,
+        equilibrium=scenario.alpha_star,
     )
     start = scenario.initial
     ax_p.set_title(
@@ -163,18 +208,21 @@ def draw_fig3(res, portrait, *, case: str, letter: str, tip_force: float):
         + " s (dotted);"
         for p in pulses
     )
+    shared = " The top panels of Figs. 3a-c share their α and K ranges." if alpha_limits is not None else ""
     add_caption(
         fig,
         plant_caption(scenario.plant, scenario.params_label)
         + f" α* = {scenario.alpha_star:g} rad, F_L = {tip_force:g} N, M_L = {scenario.load_mass:g} kg;"
         + impulse
         + " "
-        + CONVENTIONS,
+        + CONVENTIONS
+        + shared,
     )
     return fig
 
 
-def _controller_caption(scenario) -> str:
+def controller_caption(scenario) -> str:
+    """The footer of a closed-loop figure: the plant, the gain preset and the controller's options."""
     spec = scenario.activation
     o = spec.options
     return (
@@ -218,19 +266,21 @@ def draw_fig7a(res):
     axes[0].set_title(
         "Fig. 7a: position/stiffness control under a 2 Nm, 4 rad/s load (K*_CNS: 5 -> 10 Nm/rad at t = 3 s)", fontsize=9
     )
-    add_caption(fig, _controller_caption(res.scenario))
+    add_caption(fig, controller_caption(res.scenario))
     return fig
 
 
 def draw_fig7b(res):
-    """Fig. 7b from a run of the Fig. 7 scenario: the position activations a_α1, a_α2 (one muscle
-    at a time) and the co-activation a_K."""
+    """Fig. 7b from a run of the Fig. 7 scenario, on two stacked panels: the position
+    activations a_α1, a_α2 (one muscle at a time; top), and the co-activation a_K with the
+    activations a1, a2 the muscles receive (bottom)."""
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(7.5, 3.6), constrained_layout=True)
-    plot_activations(res, ax, totals=True)
-    ax.set_xlabel(TIME_LABEL)
-    ax.set_title("Fig. 7b: reciprocal activation (a_α,1 or a_α,2) and co-activation a_K", fontsize=9)
-    add_caption(fig, _controller_caption(res.scenario))
+    fig, (ax_p, ax_m) = plt.subplots(2, 1, sharex=True, figsize=(7.5, 5.6), constrained_layout=True)
+    plot_position_activations(res, ax_p)
+    plot_muscle_activations(res, ax_m, a_k=True)
+    ax_m.set_xlabel(TIME_LABEL)
+    ax_p.set_title("Fig. 7b: reciprocal activation (a_α,1 or a_α,2) and co-activation a_K", fontsize=9)
+    add_caption(fig, controller_caption(res.scenario))
     return fig
 
 
@@ -267,32 +317,46 @@ def _fig8_shading(scenario) -> list[tuple[float, float, str]]:
 
 
 def draw_fig8(res):
-    """Fig. 8 from a run of the Fig. 8 scenario: the Fig. 7 panels over 20 s, with the perturbation phases shaded."""
+    """Fig. 8 from a run of the Fig. 8 scenario: the Fig. 7 panels over 20 s, with the perturbation phases shaded.
+
+    The activation panels show what the muscles receive, a1 and a2 in [0, 1], and the
+    stiffness controller's output a_K before the Renshaw cell's saturation; the obstacle
+    is drawn over the window in which it exists. The title names the gain preset.
+    """
     plt = pyplot()
     fig, axes = plt.subplots(
-        4,
+        5,
         1,
         sharex=True,
-        figsize=(8.5, 9.0),
+        figsize=(8.5, 11.0),
         constrained_layout=True,
-        gridspec_kw={"height_ratios": [1.3, 1.1, 0.7, 1.0]},
+        gridspec_kw={"height_ratios": [1.3, 1.1, 0.7, 0.9, 0.8]},
     )
     plot_position(res, axes[0])
     collision = fig8_phases(res.scenario).get("collision")
     if collision is not None:
-        axes[0].axhline(collision[2], color="tab:brown", lw=0.7, ls="-.")
+        start, stop, angle = collision
+        axes[0].plot([start, stop], [angle, angle], color="tab:brown", lw=1.0, ls="-.", label="obstacle")
+        axes[0].legend(fontsize=7, loc="upper right", ncol=4)
     plot_stiffness(res, axes[1])
     plot_load(res, axes[2])
-    plot_activations(res, axes[3])
-    axes[3].set_xlabel(TIME_LABEL)
+    plot_muscle_activations(res, axes[3])
+    plot_controller_output(res, axes[4])
+    axes[4].set_xlabel(TIME_LABEL)
     shade_phases(axes, _fig8_shading(res.scenario))
-    fig.suptitle("Fig. 8: position control and compliance adaptation under different perturbations", fontsize=10)
+    spec = res.scenario.activation
+    fig.suptitle(
+        "Fig. 8: position control and compliance adaptation under different perturbations\n"
+        f"gains '{spec.gains_label}' (c_S = {spec.gains.c_s:g}"
+        + ("; Table 4 read literally)" if spec.gains_label == "paper" else ")"),
+        fontsize=10,
+    )
     obstacle = (
         f" Obstacle at {collision[2]:g} rad (dash-dot) from {collision[0]:g} to {collision[1]:g} s."
         if collision is not None
         else ""
     )
-    add_caption(fig, _controller_caption(res.scenario) + obstacle)
+    add_caption(fig, controller_caption(res.scenario) + obstacle)
     return fig
 
 

@@ -16,8 +16,11 @@ __all__ = [
     "SAVE_STYLE",
     "add_caption",
     "plot_activations",
+    "plot_controller_output",
+    "plot_muscle_activations",
     "plot_phase_portrait",
     "plot_position",
+    "plot_position_activations",
     "plot_stiffness",
     "plot_time_series",
     "pyplot",
@@ -33,7 +36,9 @@ TIME_LABEL = "time t [s]"
 #: rcParams in force while a figure is saved. ``svg.hashsalt``: matplotlib names the clip
 #: paths and other shared elements of an SVG by hashing a salt, random by default, so two
 #: saves of one figure would differ; a fixed salt makes them byte-identical.
-SAVE_STYLE = {"svg.hashsalt": "antagonist"}
+#: ``svg.fonttype = "none"``: text is written as ``<text>`` elements, not as glyph paths,
+#: so that labels stay editable (and searchable) in an SVG handed to a journal or an editor.
+SAVE_STYLE = {"svg.hashsalt": "antagonist", "svg.fonttype": "none"}
 
 
 def pyplot():
@@ -93,12 +98,23 @@ def plot_time_series(result, axes=None, *, title: str | None = None):
     return axes
 
 
-def plot_phase_portrait(portrait, ax=None, *, trajectories=(), working_range=None, title: str | None = None):
+def plot_phase_portrait(
+    portrait,
+    ax=None,
+    *,
+    trajectories=(),
+    working_range=None,
+    stops: bool = False,
+    equilibrium: float | None = None,
+    title: str | None = None,
+):
     """The vector field of a :class:`~antagonist.analysis.phase.PhasePortrait` with trajectories on top.
 
     Arrows show the direction of the field (length normalised); colour its speed on a
     log scale. Each trajectory (a :class:`~antagonist.engine.results.SimulationResult`) is drawn
-    from its start (circle) to its end (square).
+    from its start (circle) to its end (square). ``working_range`` ``(alpha_min, alpha_max)``
+    is shaded, its ends drawn dash-dot and labelled as the joint's hard stops when ``stops``;
+    ``equilibrium`` (an angle) is marked by a dashed vertical line. A legend names what is drawn.
     """
     plt = pyplot()
     if ax is None:
@@ -123,17 +139,24 @@ def plot_phase_portrait(portrait, ax=None, *, trajectories=(), working_range=Non
         width=0.0025,
         alpha=0.8,
     )
-    for res in trajectories:
-        ax.plot(res.alpha, res.omega, color="tab:blue", lw=1.0)
-        ax.plot(res.alpha[0], res.omega[0], "o", color="tab:blue", ms=5)
-        ax.plot(res.alpha[-1], res.omega[-1], "s", color="tab:red", ms=5)
+    for i, res in enumerate(trajectories):
+        first = i == 0
+        ax.plot(res.alpha, res.omega, color="tab:blue", lw=1.0, label="trajectory" if first else None)
+        ax.plot(res.alpha[0], res.omega[0], "o", color="tab:blue", ms=5, label="start" if first else None)
+        ax.plot(res.alpha[-1], res.omega[-1], "s", color="tab:red", ms=5, label="end" if first else None)
     if working_range is not None:
-        for lim in working_range:
-            ax.axvline(lim, color="tab:red", ls="-.", lw=0.7)
+        ax.axvspan(*working_range, color="tab:blue", alpha=0.06, lw=0, label="working range")
+        for i, lim in enumerate(working_range):
+            label = ("hard stops" if stops else "working range ends") if i == 0 else None
+            ax.axvline(lim, color="tab:red", ls="-.", lw=0.7, label=label)
+    if equilibrium is not None:
+        ax.axvline(equilibrium, color="tab:blue", ls="--", lw=0.9, label=f"α* = {equilibrium:g} rad (equilibrium)")
     ax.set_xlim(portrait.alpha[0], portrait.alpha[-1])
     ax.set_ylim(portrait.omega[0], portrait.omega[-1])
     ax.set_xlabel(ALPHA_LABEL)
     ax.set_ylabel(OMEGA_LABEL)
+    if ax.get_legend_handles_labels()[1]:
+        ax.legend(fontsize=7, loc="upper left", ncol=2, framealpha=0.9)
     if title:
         ax.set_title(title, fontsize=10)
     return ax
@@ -158,25 +181,22 @@ def plot_position(result, ax):
 
 
 def plot_stiffness(result, ax):
-    """K* (with K*_CNS) and the computed stiffness K_comp of a closed-loop run."""
+    """K* (with K*_CNS) and the computed stiffness K_comp of a closed-loop run.
+
+    The adaptation's size (max K*_S, c_S, the gain preset) is the legend's title, so that
+    note and legend share one box and cannot overlap.
+    """
     ax.plot(result.time, result.k_comp, color="tab:green", lw=0.8, label="K_comp (9)")
     ax.plot(result.time, result.k_star_cns, color="0.5", ls=":", lw=1.0, label="K*_CNS")
     ax.plot(result.time, result.k_star, color="k", lw=1.2, label="K* = K*_CNS + K*_S")
     spec = result.scenario.activation
-    ax.text(
-        0.01,
-        0.97,
-        f"adaptation: max K*_S = {result.k_star_s.max():.3g} Nm/rad (c_S = {spec.gains.c_s:g}, "
-        f"gains '{spec.gains_label}')",
-        transform=ax.transAxes,
-        fontsize=7,
-        va="top",
-        ha="left",
-        bbox={"facecolor": "white", "alpha": 0.8, "lw": 0},
+    note = (
+        f"adaptation: max K*_S = {result.k_star_s.max():.3g} Nm/rad "
+        f"(c_S = {spec.gains.c_s:g}, gains '{spec.gains_label}')"
     )
     ax.set_ylabel(K_LABEL)
-    _headroom(ax)
-    ax.legend(fontsize=7, loc="upper right", ncol=3)
+    _headroom(ax, 0.5)
+    ax.legend(fontsize=7, loc="upper right", ncol=3, title=note, title_fontsize=7, alignment="left")
     ax.grid(alpha=0.3)
     return ax
 
@@ -213,6 +233,67 @@ def plot_activations(result, ax, *, totals: bool = False):
     else:
         _headroom(ax)
     ax.legend(fontsize=7, loc="upper right", ncol=3)
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def _clip_note(ax, peak, what):
+    """Clip the y axis of a panel whose derivative kicks would squash the rest, and say so."""
+    ax.text(
+        0.01,
+        0.97,
+        f"axis clipped ({what} peaks at {peak:.3g}; the Renshaw cell saturates a_i at 1)",
+        transform=ax.transAxes,
+        fontsize=7,
+        va="top",
+        ha="left",
+    )
+
+
+def plot_position_activations(result, ax):
+    """The position activations a_α,1 and a_α,2 of a closed-loop run (one muscle at a time)."""
+    ax.plot(result.time, result.a_alpha1, color="tab:red", lw=0.9, label="a_α,1 (extensor)")
+    ax.plot(result.time, result.a_alpha2, color="tab:blue", lw=0.9, label="a_α,2 (flexor)")
+    ax.set_ylabel("position activation a_α [-]")
+    peak = max(result.a_alpha1.max(), result.a_alpha2.max())
+    if peak > 1.5:
+        ax.set_ylim(-0.05, 1.9)
+        _clip_note(ax, peak, "a_α")
+    else:
+        _headroom(ax)
+    ax.legend(fontsize=7, loc="upper right", ncol=2)
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def plot_muscle_activations(result, ax, *, a_k: bool = False):
+    """The activations a1, a2 sent to the muscles (saturated to [0, 1]); optionally a_K.
+
+    a_K is drawn as a wide grey band under a1 and a2: each a_i is a_K plus its position
+    activation, so the muscle that is not position-activated runs along the band.
+    """
+    if a_k:
+        ax.plot(result.time, result.a_k, color="0.7", lw=3.0, label="a_K (co-activation, both)", zorder=1)
+    ax.plot(result.time, result.a1, color="tab:red", lw=1.0, label="a1 = sat(a_α,1 + a_K), M1", zorder=2)
+    ax.plot(result.time, result.a2, color="tab:blue", lw=1.0, label="a2 = sat(a_α,2 + a_K), M2", zorder=2)
+    ax.set_ylabel("activation a1, a2, a_K [-]" if a_k else "muscle activation a [-]")
+    lo = min(0.0, float(result.a_k.min())) if a_k else 0.0
+    hi = max(1.0, float(result.a_k.max())) if a_k else 1.0
+    ax.set_ylim(lo - 0.05, hi + 0.35)
+    ax.legend(fontsize=7, loc="upper right", ncol=3)
+    ax.grid(alpha=0.3)
+    return ax
+
+
+def plot_controller_output(result, ax):
+    """The stiffness controller's output a_K, before the Renshaw cell saturates a_i = a_α,i + a_K."""
+    ax.plot(result.time, result.a_k, color="k", lw=1.0, label="a_K (PI output, both muscles)")
+    for i, level in enumerate((0.0, 1.0)):
+        label = "0 and 1: where the Renshaw cell saturates a_i" if i == 0 else None
+        ax.axhline(level, color="tab:green", ls="--", lw=0.8, label=label)
+    ax.set_ylabel("controller output a_K [-]\n(before saturation)")
+    _headroom(ax)
+    ax.legend(fontsize=7, loc="upper right", ncol=2)
     ax.grid(alpha=0.3)
     return ax
 
