@@ -98,12 +98,15 @@ def test_fig2a_legend_leaves_the_markers_at_the_working_range_free(paper):
         assert not box.contains(x, y), (ln.get_xdata(), ln.get_ydata())
 
 
-def test_fig7a_legend_and_adaptation_note_cannot_overlap(runs):
-    fig, _ = paper_figures.figure_7a("calibrated", result=runs.closed("fig7", "calibrated"))
+@pytest.mark.parametrize("name", ["fig7", "fig8"])
+def test_stiffness_legend_and_adaptation_note_do_not_overlap(runs, name):
+    res = runs.closed(name, "calibrated")
+    fig, _ = (paper_figures.figure_7a if name == "fig7" else paper_figures.figure_8)("calibrated", result=res)
     ax_k = next(ax for ax in fig.axes if ax.get_ylabel() == "joint stiffness K [Nm/rad]")
-    # The note is the legend's title: one box, no separate text to collide with it.
-    assert ax_k.get_legend().get_title().get_text().startswith("adaptation: max K*_S")
-    assert not [t for t in ax_k.texts if t.get_text().startswith("adaptation")]
+    (note,) = [t for t in ax_k.texts if t.get_text().startswith("adaptation: max K*_S")]
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    assert not note.get_window_extent(renderer).overlaps(ax_k.get_legend().get_window_extent(renderer))
 
 
 def test_fig7b_separates_position_and_muscle_activations(runs):

@@ -183,20 +183,33 @@ def plot_position(result, ax):
 def plot_stiffness(result, ax):
     """K* (with K*_CNS) and the computed stiffness K_comp of a closed-loop run.
 
-    The adaptation's size (max K*_S, c_S, the gain preset) is the legend's title, so that
-    note and legend share one box and cannot overlap.
+    A note at the top left gives the adaptation's size (max K*_S, c_S, the gain preset);
+    the legend sits on the row below it, so that the two cannot overlap.
     """
     ax.plot(result.time, result.k_comp, color="tab:green", lw=0.8, label="K_comp (9)")
     ax.plot(result.time, result.k_star_cns, color="0.5", ls=":", lw=1.0, label="K*_CNS")
     ax.plot(result.time, result.k_star, color="k", lw=1.2, label="K* = K*_CNS + K*_S")
     spec = result.scenario.activation
-    note = (
-        f"adaptation: max K*_S = {result.k_star_s.max():.3g} Nm/rad "
-        f"(c_S = {spec.gains.c_s:g}, gains '{spec.gains_label}')"
+    note = ax.text(
+        0.01,
+        0.97,
+        f"adaptation: max K*_S = {result.k_star_s.max():.3g} Nm/rad (c_S = {spec.gains.c_s:g}, "
+        f"gains '{spec.gains_label}')",
+        transform=ax.transAxes,
+        fontsize=7,
+        va="top",
+        ha="left",
+        bbox={"facecolor": "white", "alpha": 0.8, "lw": 0},
     )
     ax.set_ylabel(K_LABEL)
-    _headroom(ax, 0.5)
-    ax.legend(fontsize=7, loc="upper right", ncol=3, title=note, title_fontsize=7, alignment="left")
+    _headroom(ax, 0.55)
+    # The legend's top right corner sits one line of the note (7 pt, with its padding) under the
+    # note's top, an offset in points that holds whatever size the layout gives the axes.
+    from matplotlib.transforms import offset_copy
+
+    below_note = offset_copy(ax.transAxes, fig=ax.get_figure(), y=-12, units="points")
+    ax.legend(fontsize=7, loc="upper right", ncol=3, bbox_to_anchor=(1.0, 0.97), bbox_transform=below_note)
+    note.set_zorder(5)
     ax.grid(alpha=0.3)
     return ax
 
