@@ -32,6 +32,8 @@ __all__ = [
     "gain_preset",
 ]
 
+#: The longest adaptation window [s]: its ring buffer holds window x sample_rate values.
+MAX_WINDOW = 1000.0
 _NON_NEGATIVE = Bounds(ge=0.0)
 _ANY = Bounds()
 
@@ -86,7 +88,11 @@ class ControllerGains(Validated):
         unit="Nm/rad^2/s",
     )
     window: float = param(
-        TABLE_4["T"], doc="adaptation window T of (17)", source="Table 4", bounds=Bounds(gt=0.0), unit="s"
+        TABLE_4["T"],
+        doc="adaptation window T of (17) (at most 1000 s: its ring buffer holds T x sample_rate values)",
+        source="Table 4",
+        bounds=Bounds(gt=0.0, le=MAX_WINDOW),
+        unit="s",
     )
 
 
