@@ -428,3 +428,108 @@ def test_rk4_stability_limit(k, c):
         assert h * w_n == pytest.approx(2 * math.sqrt(2), rel=1e-6)
     else:
         assert 2.5 < h * w_n < 3.0
+
+
+# ------------------------------------------------ the reference engine, the controller's memory
+
+REFERENCE_REFUSED = [
+    (
+        "obstacle of 1e12 N/m for DOP853",
+        scenario_text(loads=obstacle(1e12, angle=-0.25, side="above"), solver="engine = 'reference'", duration="2.0"),
+        ["solver.method:", "solver.engine = 'reference'", "loads[0] of 1e+12 N/m", "'Radau'", "solver.dt <= 2e-06"],
+    ),
+    (
+        "sine load at 1e6 rad/s",
+        scenario_text(
+            loads="[[loads]]\ntype = 'sine_torque'\namplitude = 1.0\nfrequency = 1e6\n",
+            solver="engine = 'reference'",
+            duration="2.0",
+        ),
+        ["solver.method:", "sine load loads[0] at 1e+06 rad/s", "solver.max_evaluations", "loads[0].frequency"],
+    ),
+    (
+        "obstacle of 1e12 N/m for RK45, beyond max_steps",
+        scenario_text(
+            loads=obstacle(1e12, angle=-0.25, side="above"),
+            solver="engine = 'reference'\nmethod = 'RK45'\nmax_steps = 1e5",
+        ),
+        ["solver.method:", "'RK45'", "h = 2.8/omega", "solver.max_steps", "'Radau'"],
+    ),
+    (
+        "atol 1e-300 (was: an AttributeError)",
+        scenario_text(solver="engine = 'reference'\natol = 1e-300"),
+        ["solver.atol", ">= 1e-20"],
+    ),
+    (
+        "rtol below scipy's floor",
+        scenario_text(solver="engine = 'reference'\nrtol = 1e-15"),
+        ["solver.rtol", "[1e-13, 1)"],
+    ),
+    (
+        "max_evaluations 0",
+        scenario_text(solver="max_evaluations = 0"),
+        ["solver.max_evaluations", "[1000, 1000000000000]"],
+    ),
+    (
+        "adaptation window of 1e9 s (was: 7.28 TiB asked of numpy)",
+        CLOSED.format(loads="").replace('gains = "sample-sum"', 'gains = { preset = "paper", window = 1000000000 }'),
+        ["controller.gains.window", "(0, 1000] [s]"],
+    ),
+    (
+        "adaptation window within its bound, beyond the memory limit",
+        CLOSED.format(loads="[output]\nmax_memory = 5.0\n").replace(
+            'gains = "sample-sum"', 'gains = { preset = "paper", window = 900.0 }'
+        ),
+        ["controller.gains.window:", "9e+05 values of the drive's memory", "limit 5 MB"],
+    ),
+]
+
+
+@pytest.mark.parametrize(("text", "needles"), [c[1:] for c in REFERENCE_REFUSED], ids=[c[0] for c in REFERENCE_REFUSED])
+def test_reference_and_memory_refused_before_running(tmp_path, capsys, text, needles, monkeypatch):
+    import antagonist.engine.simulate
+
+    monkeypatch.setattr(antagonist.engine.simulate, "run_reference", lambda *a, **k: pytest.fail("ran before refusing"))
+    monkeypatch.setattr(antagonist.engine.simulate, "run_fixed", lambda *a, **k: pytest.fail("ran before refusing"))
+    status, err = run_cli(tmp_path, capsys, text, existing=True)
+    assert status == 2
+    assert_one_line(err, *needles)
+
+
+def test_reference_run_stopped_by_its_evaluation_budget(tmp_path, capsys):
+    # 1e8 N/m: within the up-front estimate, but the contact's kinks cost DOP853 far more (was: 50 s)
+    text = scenario_text(
+        loads=obstacle(1e8, angle=-0.25, side="above"),
+        solver="engine = 'reference'\nmax_evaluations = 20000",
+        **PRESSING,
+    )
+    status, err = run_cli(tmp_path, capsys, text, existing=False)
+    assert status == 1
+    assert_one_line(
+        err, "stopped after 20000 right-hand-side evaluations", "solver.max_evaluations", "'Radau'", "last state alpha"
+    )
+    t = float(re.search(r"at t = (\S+) s of 0.3 s", err).group(1))
+    assert 0.0 <= t < 0.3
+
+
+def test_a_failed_reference_integration_is_one_clean_error(monkeypatch):
+    # A solver that fails before reaching any t_eval leaves sol.t as a list (was: AttributeError).
+    import scipy.integrate
+
+    class Failed:
+        t, y, status, message, nfev = [], [], -1, "Required step size is less than spacing between numbers.", 0
+
+    monkeypatch.setattr(scipy.integrate, "solve_ivp", lambda *a, **k: Failed())
+    sc = ag.load_scenario(ag.bundled_scenario("fig3-high")).replace(solver=ag.SolverOptions(engine="reference"))
+    with pytest.raises(ag.SimulationError, match=r"failed at t = 0 s \(Required step size .*alpha = "):
+        ag.simulate(sc)
+
+
+def test_bundled_scenarios_fit_the_reference_engine_budget():
+    from antagonist.engine.guards import explicit_step_estimate
+
+    for name in ("fig3-high", "fig3-low", "fig7", "fig8", "fig8-activation", "probe-sine"):
+        sc = ag.load_scenario(ag.bundled_scenario(name))
+        sc = sc.replace(solver=ag.SolverOptions(engine="reference"))
+        estimate = explicit_step_estimate(sc)
+        assert estimate is None or estimate.evaluations < sc.solver.max_evaluations / 100

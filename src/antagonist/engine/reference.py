@@ -15,20 +15,38 @@ from __future__ import annotations
 
 import numpy as np
 
-from antagonist.engine.guards import out_of_bounds_message
+from antagonist.engine.guards import evaluation_budget_message, out_of_bounds_message
 from antagonist.engine.prepare import RunPlan
 from antagonist.errors import SimulationError
 
 __all__ = ["run_reference"]
 
 
-def _failure(sol, a, y) -> SimulationError:
-    t = sol.t[-1] if sol.t.size else a
-    state = sol.y[:, -1] if sol.y.size else y
+def _failure(t_reached, y, message) -> SimulationError:
     return SimulationError(
-        f"integration failed after t = {t:.6g} s ({sol.message}); last state alpha = {state[0]:.6g} rad, "
-        f"omega = {state[1]:.6g} rad/s"
+        f"the reference engine's integration failed at t = {t_reached:.6g} s ({message}); last state "
+        f"alpha = {y[0]:.6g} rad, omega = {y[1]:.6g} rad/s: loosen solver.rtol / solver.atol or use "
+        "solver.method = 'Radau'"
     )
+
+
+class _Budget:
+    """Counts the right-hand-side evaluations of a run and stops it beyond ``solver.max_evaluations``.
+
+    The exception raised from inside the right-hand side ends ``solve_ivp`` at once.
+    """
+
+    __slots__ = ("count", "limit", "plan", "t", "x")
+
+    def __init__(self, plan):
+        self.plan, self.limit, self.count = plan, plan.scenario.solver.max_evaluations, 0
+        self.t, self.x = 0.0, plan.run.x0
+
+    def spend(self, t, x):
+        self.count += 1
+        if self.count > self.limit:
+            raise SimulationError(evaluation_budget_message(self.plan, self.count - 1, self.t, self.x))
+        self.t, self.x = t, x
 
 
 def _first_implausible(values, lower, upper) -> int:
@@ -65,7 +83,7 @@ def run_reference(plan: RunPlan):
     is_sample[np.searchsorted(boundaries, samples - 1e-12).clip(0, boundaries.size - 1)] = True
     if not holds:  # the states that start from the first command are set from the schedule at t = 0
         sample_drive_kernel(0.0, True, y, held, sc, drive, loads, memory, control[0])
-    nfev = 0
+    budget = _Budget(plan)
     k = 0  # next sample to record
     for i in range(boundaries.size):
         a = boundaries[i]
@@ -82,6 +100,7 @@ def run_reference(plan: RunPlan):
         t_window = 0.5 * (a + b)
 
         def rhs(t, x, t_window=t_window):
+            budget.spend(t, x)
             dx = np.empty(x.size)
             system_rhs(t, t_window, x, held, sc, drive, loads, dx)
             return dx
@@ -95,22 +114,25 @@ def run_reference(plan: RunPlan):
             inside = (samples >= a) & (samples < b) if not last else (samples >= a)
             t_eval = samples[inside] if last else np.append(samples[inside], b)
         sol = solve_ivp(rhs, (a, b), y, t_eval=t_eval, **kwargs)
-        nfev += sol.nfev
-        j = _first_implausible(sol.y, run.lower, run.upper) if sol.y.size else -1
+        # A failed integration that reached none of t_eval leaves sol.t and sol.y as empty lists.
+        ts = np.asarray(sol.t, dtype=float)
+        ys = np.asarray(sol.y, dtype=float).reshape(y.size, ts.size)
+        j = _first_implausible(ys, run.lower, run.upper) if ts.size else -1
         if j >= 0:
-            t_last, x_last = (sol.t[j - 1], sol.y[:, j - 1]) if j > 0 else (a, y)
-            raise SimulationError(out_of_bounds_message(plan, sol.t[j], sol.y[:, j], t_last, x_last))
+            t_last, x_last = (ts[j - 1], ys[:, j - 1]) if j > 0 else (a, y)
+            raise SimulationError(out_of_bounds_message(plan, ts[j], ys[:, j], t_last, x_last))
         if sol.status != 0:
-            raise _failure(sol, a, y)
+            t_reached, y_reached = (ts[-1], ys[:, -1]) if ts.size else (a, y)
+            raise _failure(t_reached, y_reached, sol.message)
         if not holds:
             m = int(inside.sum())
-            states[k : k + m] = sol.y[:, :m].T
+            states[k : k + m] = ys[:, :m].T
             k += m
-        y = sol.y[:, -1].copy()
+        y = ys[:, -1].copy()
     if not holds:  # a schedule's samples record its value at each time
         for j in range(n):
             sample_drive_kernel(samples[j], False, states[j], excitations[j], sc, drive, loads, memory, control[j])
-    info = {"nfev": nfev, "method": opts.method, "rtol": opts.rtol, "atol": opts.atol}
+    info = {"nfev": budget.count, "method": opts.method, "rtol": opts.rtol, "atol": opts.atol}
     if holds:
         info["controller_rate"] = plan.sample_rate
     return states, excitations, control, info

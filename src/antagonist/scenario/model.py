@@ -33,6 +33,11 @@ _ANY = Bounds()
 #: The smallest RK4 step [s]: below it a grid interval's steps could not be told apart
 #: from the rounding of its times, and no run would stay within ``max_steps``.
 MIN_DT = 1e-7
+#: The tightest tolerances of the reference engine: scipy raises a smaller rtol to
+#: 100 x machine epsilon (about 2.2e-14) with a warning; an atol below 1e-20 is far below
+#: the rounding of any state and makes the step-size control overflow.
+MIN_RTOL = 1e-13
+MIN_ATOL = 1e-20
 #: The shortest run [s]: the engines tell times apart to 1e-12 s.
 MIN_DURATION = 1e-6
 _NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]*")
@@ -89,6 +94,9 @@ class SolverOptions(Validated):
     steps; it is stopped (a :class:`~antagonist.errors.SimulationError` naming the time,
     the last plausible state and the likely cause) when α leaves the working range by more
     than ``max_penetration`` or |ω| exceeds ``max_speed`` (:mod:`antagonist.engine.guards`).
+    The reference engine with an explicit method (DOP853, RK45) is also refused when its
+    estimated stability-limited steps exceed ``max_steps``, and stopped after
+    ``max_evaluations`` right-hand-side evaluations.
     """
 
     engine: str = param(
@@ -97,8 +105,16 @@ class SolverOptions(Validated):
     method: str = param(
         "DOP853", doc="solve_ivp method of the reference engine", choices=("DOP853", "RK45", "Radau", "LSODA", "BDF")
     )
-    rtol: float = param(1e-10, doc="relative tolerance", bounds=Bounds(gt=0.0, lt=1.0))
-    atol: float = param(1e-10, doc="absolute tolerance", bounds=Bounds(gt=0.0))
+    rtol: float = param(
+        1e-10,
+        doc="relative tolerance of the reference engine (scipy's floor is 100 x machine epsilon, about 2.2e-14)",
+        bounds=Bounds(ge=MIN_RTOL, lt=1.0),
+    )
+    atol: float = param(
+        1e-10,
+        doc="absolute tolerance of the reference engine (below 1e-20 it is far below the rounding of any state)",
+        bounds=Bounds(ge=MIN_ATOL),
+    )
     max_step: float | None = param(
         None, unit="s", doc="largest step of the reference engine (none: no limit)", bounds=Bounds(ge=MIN_DT)
     )
@@ -108,6 +124,13 @@ class SolverOptions(Validated):
         doc="most steps a run may take, checked before it starts: RK4 steps of the fixed engine, "
         "duration / max_step for the reference engine (1e8 RK4 steps take about a minute)",
         bounds=Bounds(ge=1.0, le=1e12),
+    )
+    max_evaluations: float = param(
+        5e6,
+        doc="most right-hand-side evaluations the reference engine may spend on a run before it is stopped, "
+        "and the most its up-front estimate for DOP853/RK45 may reach (the bundled scenarios take at most "
+        "about 7.3e5; the reference engine manages some 2e4 to 3e4 per second)",
+        bounds=Bounds(ge=1e3, le=1e12),
     )
     max_penetration: float = param(
         0.5,
