@@ -526,7 +526,7 @@ def test_a_failed_reference_integration_is_one_clean_error(monkeypatch):
 
 
 def test_bundled_scenarios_fit_the_reference_engine_budget():
-    from antagonist.engine.guards import explicit_step_estimate
+    from antagonist.engine.reference import explicit_step_estimate
 
     for name in ("fig3-high", "fig3-low", "fig7", "fig8", "fig8-activation", "probe-sine"):
         sc = ag.load_scenario(ag.bundled_scenario(name))

@@ -26,15 +26,13 @@ import numpy as np
 from antagonist.engine.drives import drive_kind
 from antagonist.engine.system import OUTPUT_SIGNALS
 from antagonist.errors import ValidationError
-from antagonist.inputs.loads import Obstacle, SineTorque, total_load_mass
+from antagonist.inputs.loads import Obstacle
 from antagonist.scenario.model import MIN_DT, OutputOptions, SolverOptions
 
 __all__ = [
     "RunSize",
     "check_run_size",
     "check_steps",
-    "evaluation_budget_message",
-    "explicit_step_estimate",
     "out_of_bounds",
     "out_of_bounds_message",
     "rk4_stable_step",
@@ -168,142 +166,6 @@ def check_steps(scenario, steps: float, grid_points: float, exact: bool) -> None
     )
 
 
-#: Estimates of the largest stable step h = c / omega of solve_ivp's explicit methods on an
-#: undamped oscillation of angular frequency omega (their stability regions along the
-#: imaginary axis), and the right-hand-side evaluations each step takes.
-EXPLICIT_METHODS = {"DOP853": (3.3, 12), "RK45": (2.8, 6)}
-
-
-@dataclass(frozen=True)
-class StepEstimate:
-    """The fastest mode of a run for an explicit method: what it is and the steps it forces.
-
-    ``step`` is the estimated largest stable step [s], ``steps`` how many such steps its
-    active time takes, ``evaluations`` the right-hand-side evaluations of those steps,
-    ``dt`` the fixed engine's stable RK4 step for it (None for a load, which no step
-    makes unstable), ``key`` the field to change.
-    """
-
-    what: str
-    key: str
-    omega: float
-    step: float
-    steps: float
-    evaluations: float
-    dt: float | None
-
-
-def _window_length(load, duration: float) -> float:
-    stop = duration if load.stop is None else min(load.stop, duration)
-    return max(0.0, stop - load.start)
-
-
-def explicit_step_estimate(scenario) -> StepEstimate | None:
-    """The mode that forces the most steps of the reference engine's explicit method, if any.
-
-    From the scenario's fields only: each contact that can push (the joint stops, each
-    obstacle: J θ'' + c θ' + k θ = 0 with ω the largest |root|) and each sine load (ω its
-    frequency), over the time it is active. The step bound c/ω (c ≈ 3.3 for DOP853, 2.8
-    for RK45) is an estimate of the method's stability limit; the tolerances usually make
-    the steps smaller still. None for the fixed engine and the implicit methods.
-    """
-    solver = scenario.solver
-    if solver.engine != "reference" or solver.method not in EXPLICIT_METHODS:
-        return None
-    c_method, per_step = EXPLICIT_METHODS[solver.method]
-    plant = scenario.plant
-    inertia = plant.joint.inertia + (plant.tip_mass + total_load_mass(scenario.loads)) * plant.joint.length**2
-    length = plant.joint.length
-    modes = []  # (what, key, omega, active time, k, c)
-    limits = plant.joint.limits
-    if limits.enabled:
-        what = f"the joint stops' stiffness of {limits.stiffness:g} Nm/rad"
-        modes.append((what, "params.overrides.joint.limits.stiffness", limits.stiffness, limits.damping, None))
-    for i, load in enumerate(scenario.loads):
-        if isinstance(load, Obstacle):
-            k = load.stiffness * length**2
-            what = f"the obstacle loads[{i}] of {load.stiffness:g} N/m ({k:.3g} Nm/rad at the joint)"
-            modes.append((what, f"loads[{i}].stiffness", k, load.damping * length**2, load))
-        elif isinstance(load, SineTorque):
-            what = f"the sine load loads[{i}] at {load.frequency:g} rad/s"
-            modes.append((what, f"loads[{i}].frequency", None, load.frequency, load))
-    best = None
-    for what, key, k, c, load in modes:
-        active = scenario.duration if load is None else _window_length(load, scenario.duration)
-        if k is None:  # a sine load: c is its frequency
-            omega, dt = c, None
-        else:
-            omega = float(max(abs(np.roots([inertia, c, k]))))
-            dt = rk4_stable_step(k, c, inertia)
-        if not omega > 0 or active <= 0:
-            continue
-        step = c_method / omega
-        steps = active / step
-        if best is None or steps > best.steps:
-            best = StepEstimate(what, key, omega, step, steps, steps * per_step, dt)
-    return best
-
-
-def _stiff_advice(scenario, estimate: StepEstimate | None) -> str:
-    """What to do about a run too stiff for the reference engine's explicit method."""
-    solver = scenario.solver
-    if solver.method not in EXPLICIT_METHODS:
-        return "loosen solver.rtol / solver.atol, or use the fixed engine (solver.engine = 'fixed')"
-    fixed = ""
-    if estimate is not None and estimate.dt is not None:
-        suggest = _round_down(estimate.dt)
-        if suggest >= MIN_DT and scenario.duration / suggest <= solver.max_steps:
-            fixed = f", or the fixed engine (solver.engine = 'fixed') with solver.dt <= {suggest:.2g}"
-    elif estimate is not None:
-        fixed = f", or lower {estimate.key}"
-    return f"set solver.method = 'Radau' (implicit, for stiff contacts){fixed}"
-
-
-def _check_explicit_steps(scenario) -> None:
-    """Refuse a reference run whose explicit method's stability-limited steps are beyond its limits."""
-    estimate = explicit_step_estimate(scenario)
-    if estimate is None:
-        return
-    solver = scenario.solver
-    if estimate.steps > solver.max_steps:
-        over = f"limit {solver.max_steps:.3g} steps (solver.max_steps)"
-    elif estimate.evaluations > solver.max_evaluations:
-        over = (
-            f"about {estimate.evaluations:.3g} right-hand-side evaluations; limit {solver.max_evaluations:.3g} "
-            "(solver.max_evaluations)"
-        )
-    else:
-        return
-    raise ValidationError(
-        "solver.method",
-        f"solver.engine = 'reference' with solver.method = '{solver.method}' would take at least about "
-        f"{estimate.steps:.3g} steps: {estimate.what} limits its steps to about {estimate.step:.2g} s "
-        f"(an estimate of the method's stability limit, h = {EXPLICIT_METHODS[solver.method][0]:g}/omega with "
-        f"omega = {estimate.omega:.3g} rad/s); {over}: {_stiff_advice(scenario, estimate)}",
-    )
-
-
-def evaluation_budget_message(plan, count: int, t: float, x) -> str:
-    """The message for a reference run stopped after ``count`` right-hand-side evaluations at ``t``, state ``x``."""
-    scenario = plan.scenario
-    solver = scenario.solver
-    state = ", ".join(
-        f"{s.name} = {v:.6g}" + (f" {s.unit}" if s.unit else "") for s, v in zip(plan.layout.states, x, strict=True)
-    )
-    estimate = explicit_step_estimate(scenario)
-    why = (
-        f"{estimate.what} limits solver.method = '{solver.method}' to steps of about {estimate.step:.2g} s"
-        if estimate is not None and estimate.evaluations * 100 > solver.max_evaluations
-        else f"solver.method = '{solver.method}' needs very small steps here (a stiff contact or a fast load)"
-    )
-    return (
-        f"the reference engine (solver.engine = 'reference') stopped after {count:.6g} right-hand-side "
-        f"evaluations (solver.max_evaluations = {solver.max_evaluations:.3g}) at t = {t:.6g} s of "
-        f"{scenario.duration:g} s; last state {state}. Likely cause: {why}: {_stiff_advice(scenario, estimate)}, "
-        "or raise solver.max_evaluations"
-    )
-
-
 def check_run_size(scenario) -> RunSize:
     """Refuse a run that would take too many steps or too much memory; returns its :class:`RunSize`.
 
@@ -343,7 +205,9 @@ def check_run_size(scenario) -> RunSize:
             "larger solver.max_step or raise solver.max_steps",
         )
     else:
-        _check_explicit_steps(scenario)
+        from antagonist.engine.reference import check_explicit_steps  # the reference engine's own estimate
+
+        check_explicit_steps(scenario)
     return size
 
 
