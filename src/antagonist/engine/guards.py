@@ -65,6 +65,8 @@ class RunSize:
         Values per engine sample (states, command, drive signals) and per result sample.
     bytes : float
         Memory of those arrays [bytes].
+    memory_words : float
+        Floats of memory the drive keeps while it runs (a controller's adaptation window).
     """
 
     steps: float
@@ -74,6 +76,7 @@ class RunSize:
     engine_columns: int
     columns: int
     bytes: float
+    memory_words: float = 0.0
 
     @property
     def engine_bytes(self) -> float:
@@ -82,8 +85,8 @@ class RunSize:
 
     @property
     def array_bytes(self) -> float:
-        """Memory of the engine's recorded arrays (states, command, drive signals per sample)."""
-        return 8.0 * self.drive_samples * self.engine_columns
+        """Memory of the engine's recorded arrays (states, command, drive signals per sample) and the drive's own."""
+        return 8.0 * (self.drive_samples * self.engine_columns + self.memory_words)
 
     @property
     def grid_bytes(self) -> float:
@@ -106,8 +109,9 @@ def run_size(scenario) -> RunSize:
         rate = kind.sample_rate(scenario.activation, output_rate)
         drive_signals = len(kind.signals)
         switches = list(kind.switch_times(scenario.activation))
+        memory_words = float(kind.memory_size(scenario.activation))
     else:  # an equilibrium still to be solved becomes a constant schedule
-        rate, drive_signals, switches = output_rate, 0, []
+        rate, drive_signals, switches, memory_words = output_rate, 0, [], 0.0
     switches += [t for load in scenario.loads for t in load.switch_times()]
     n_switches = sum(1 for t in switches if 0.0 < t < duration)
     drive_samples = _sample_count(rate, duration)
@@ -123,13 +127,16 @@ def run_size(scenario) -> RunSize:
         steps = max(grid_points - 1.0, duration / solver.dt)
     else:
         steps = duration / solver.max_step if solver.max_step is not None else 0.0
-    size = RunSize(steps, drive_samples, output_samples, grid_points, engine_columns, columns, 0.0)
+    size = RunSize(steps, drive_samples, output_samples, grid_points, engine_columns, columns, 0.0, memory_words)
     total = size.engine_bytes + 8.0 * output_samples * columns * _RESULT_COPIES
-    return RunSize(steps, drive_samples, output_samples, grid_points, engine_columns, columns, total)
+    return RunSize(steps, drive_samples, output_samples, grid_points, engine_columns, columns, total, memory_words)
 
 
-def _rate_key(scenario) -> str:
-    """The field that sets how many samples a run records, for messages."""
+def _rate_key(scenario, size: RunSize | None = None) -> str:
+    """The field that sets how many samples a run records (or the drive's memory, if that dominates), for messages."""
+    if size is not None and 8.0 * size.memory_words > 0.5 * size.bytes:
+        window = getattr(getattr(scenario.activation, "gains", None), "window", None)
+        return "controller.gains.window" if window is not None else "activation"
     if scenario.output.sample_rate > _DEFAULT_RATE:
         return "output.sample_rate"
     if scenario.resolved:
@@ -174,13 +181,19 @@ def check_run_size(scenario) -> RunSize:
     solver = scenario.solver
     limit = scenario.output.max_memory * MB
     if size.bytes > limit:
+        key = _rate_key(scenario, size)
+        memory = f", {size.memory_words:.3g} values of the drive's memory" if size.memory_words else ""
+        advice = (
+            "shorten the adaptation window"
+            if key == "controller.gains.window"
+            else "shorten the run, lower the sample rate"
+        )
         raise ValidationError(
-            _rate_key(scenario),
+            key,
             f"the run would record about {size.bytes / MB:.3g} MB ({size.output_samples:.3g} samples of "
             f"{size.columns} signals, {size.drive_samples:.3g} engine samples of {size.engine_columns} values, "
-            f"{size.grid_points:.3g} grid points, 8 bytes each, with working copies); limit "
-            f"{scenario.output.max_memory:g} MB (output.max_memory): shorten the run, lower the sample rate "
-            "or raise output.max_memory",
+            f"{size.grid_points:.3g} grid points{memory}, 8 bytes each, with working copies); limit "
+            f"{scenario.output.max_memory:g} MB (output.max_memory): {advice} or raise output.max_memory",
         )
     if solver.engine == "fixed":
         check_steps(scenario, size.steps, size.grid_points, exact=False)
@@ -191,6 +204,10 @@ def check_run_size(scenario) -> RunSize:
             f"max_step {solver.max_step:g} s); limit {solver.max_steps:.3g} (solver.max_steps): choose a "
             "larger solver.max_step or raise solver.max_steps",
         )
+    else:
+        from antagonist.engine.reference import check_explicit_steps  # the reference engine's own estimate
+
+        check_explicit_steps(scenario)
     return size
 
 
