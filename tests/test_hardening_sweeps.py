@@ -701,3 +701,38 @@ def test_the_watchdog_without_prctl(tmp_path):
         proc.kill()
         proc.wait()
         proc.stdout.close()
+
+
+# ---------------------------------------------------------------------------- found by a hostile tester
+
+
+def test_a_scheduler_that_accepts_and_never_answers(tmp_path, capsys, static):
+    # A server that accepts the TCP connection and stays silent kept the Dask handshake
+    # waiting for ever, whatever --connect-timeout said. Now: one line, exit 2, in about
+    # the timeout, nothing written.
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen(16)
+    port = server.getsockname()[1]
+    held = []
+
+    def accept():
+        with contextlib.suppress(OSError):
+            while True:
+                held.append(server.accept()[0])
+
+    threading.Thread(target=accept, daemon=True).start()
+    started = time.perf_counter()
+    try:
+        refused(
+            capsys,
+            ["sweep", str(static[0]), "--scheduler", f"tcp://127.0.0.1:{port}", "--connect-timeout", "1", *QUIET],
+            f"--scheduler: cannot connect to a Dask scheduler at tcp://127.0.0.1:{port} within 1 s",
+            tmp_path / "out",
+        )
+    finally:
+        server.close()
+        for conn in held:
+            conn.close()
+    assert time.perf_counter() - started < 8
+    assert not (tmp_path / "out").exists()

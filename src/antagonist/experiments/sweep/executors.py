@@ -36,6 +36,7 @@ _SCHEMES = ("tcp", "tls", "ucx", "ws", "wss")
 _HOST_PORT = re.compile(r"(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9][A-Za-z0-9._-]{0,252}):(\d{1,5})")
 _INPROC = re.compile(r"inproc://[A-Za-z0-9._:-]+/\d+/\d+")
 _PR_SET_PDEATHSIG = 1
+_CONNECT_SLACK = 2.0  # [s] beyond the timeout for the client to set up before it is given up
 
 
 def check_workers(workers) -> int | None:
@@ -90,14 +91,38 @@ def connect(address: str, timeout: float = CONNECT_TIMEOUT, security=None):
         from distributed import Client
     except ImportError:
         raise ValidationError("--scheduler", "needs dask.distributed: pip install 'antagonist[cluster]'") from None
-    try:
-        return Client(address, timeout=f"{timeout}s", security=security)
-    except Exception as err:  # refused, timed out, TLS refused, garbage from a server that is not Dask
-        raise ValidationError(
-            "--scheduler",
-            f"cannot connect to a Dask scheduler at {address} within {timeout:g} s "
-            f"({type(err).__name__}: {brief(str(err), 160)})",
-        ) from None
+    import dask
+
+    # Client's own timeout does not bound the handshake: a server that accepts the TCP
+    # connection and never answers kept it waiting for ever. So the connection is made in
+    # a daemon thread, given up after the timeout (and a little slack for the set-up).
+    outcome: dict = {}
+
+    def attempt():
+        try:
+            with dask.config.set({"distributed.comm.timeouts.connect": f"{timeout}s"}):
+                outcome["client"] = Client(address, timeout=f"{timeout}s", security=security)
+        except BaseException as err:  # refused, timed out, TLS refused, garbage from a server that is not Dask
+            outcome["error"] = err
+        if outcome.get("abandoned") and "client" in outcome:  # connected after all, too late
+            with contextlib.suppress(Exception):
+                outcome["client"].close(timeout=1)
+
+    thread = threading.Thread(target=attempt, name="antagonist-connect", daemon=True)
+    thread.start()
+    thread.join(timeout + _CONNECT_SLACK)
+    if thread.is_alive():
+        outcome["abandoned"] = True
+        err = TimeoutError("no answer to the handshake")
+    elif "client" in outcome:
+        return outcome["client"]
+    else:
+        err = outcome.get("error")
+    raise ValidationError(
+        "--scheduler",
+        f"cannot connect to a Dask scheduler at {address} within {timeout:g} s "
+        f"({type(err).__name__}: {brief(str(err), 160)})",
+    )
 
 
 def run_locally(spec, todo: list[int], workers: int | None):
