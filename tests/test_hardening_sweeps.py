@@ -736,3 +736,62 @@ def test_a_scheduler_that_accepts_and_never_answers(tmp_path, capsys, static):
             conn.close()
     assert time.perf_counter() - started < 8
     assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("out", ["", "  "])
+def test_an_empty_out_is_refused(tmp_path, capsys, static, monkeypatch, out):
+    # '' was taken as the current folder: exit 0 and the outputs written there.
+    monkeypatch.chdir(tmp_path)
+    before = snapshot(tmp_path)
+    code, _, err = cli(capsys, ["sweep", str(static[0]), "--out", out, *QUIET])
+    assert code == 2, err
+    assert f"--out: must name a folder, got {out!r}" in err, err
+    assert len(err.strip().splitlines()) == 1, err
+    assert snapshot(tmp_path) == before
+
+
+def stop_at_first_task(monkeypatch):
+    def interrupt(*_args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(executors, "run_task", interrupt)
+
+
+def test_ctrl_c_before_the_first_task_leaves_no_folder(tmp_path, capsys, static, monkeypatch):
+    # It left an empty output folder and said "finished tasks are kept" although none was.
+    stop_at_first_task(monkeypatch)
+    out = tmp_path / "made" / "out"
+    code, _, err = cli(capsys, ["sweep", str(static[0]), "--out", str(out), *QUIET])
+    assert code == cli_sweep.EXIT_INTERRUPTED
+    assert "no task had finished" in err, err
+    assert "--resume" not in err, err
+    assert not (tmp_path / "made").exists()
+
+
+def test_ctrl_c_before_the_first_task_keeps_a_folder_that_was_there(tmp_path, capsys, static, monkeypatch):
+    stop_at_first_task(monkeypatch)
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "mine.txt").write_text("keep me")
+    before = snapshot(out)
+    code, _, err = cli(capsys, ["sweep", str(static[0]), "--out", str(out), *QUIET])
+    assert code == cli_sweep.EXIT_INTERRUPTED
+    assert "no task had finished" in err, err
+    assert snapshot(out) == before
+
+
+def test_ctrl_c_after_a_task_keeps_it_and_says_so(tmp_path, capsys, static, monkeypatch):
+    real, calls = executors.run_task, []
+
+    def second_interrupts(*args):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(*args)
+
+    monkeypatch.setattr(executors, "run_task", second_interrupts)
+    out = tmp_path / "out"
+    code, _, err = cli(capsys, ["sweep", str(static[0]), "--out", str(out), *QUIET])
+    assert code == cli_sweep.EXIT_INTERRUPTED
+    assert "finished tasks are kept: continue with --resume" in err, err
+    assert (out / "static.checkpoints" / "task-000000.json").is_file()

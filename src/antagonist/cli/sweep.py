@@ -9,6 +9,7 @@ import sys
 
 from antagonist.cli.common import integer
 from antagonist.errors import ValidationError
+from antagonist.outputs import check_folder
 
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as a shell reports it
 
@@ -91,7 +92,9 @@ def add_parser(subparsers):
 def command(args) -> int:
     if args.resume and args.restart:
         raise ValidationError("--restart", "cannot be combined with --resume")
+    check_folder(args.out)  # '' would be the current folder
     from antagonist.experiments.sweep import load_sweep, run_sweep
+    from antagonist.experiments.sweep.checkpoints import missing_folders, tidy_interrupted
     from antagonist.experiments.sweep.executors import check_scheduler
     from antagonist.scenario.bundled import resolve_file
 
@@ -104,6 +107,7 @@ def command(args) -> int:
         + (f" on {args.scheduler}" if args.scheduler else f", {workers} worker process(es)"),
         flush=True,
     )
+    created = missing_folders(args.out)
     try:
         outcome = run_sweep(
             spec,
@@ -117,6 +121,9 @@ def command(args) -> int:
             connect_timeout=args.connect_timeout,
         )
     except KeyboardInterrupt:
+        if not tidy_interrupted(args.out, spec.name, created):
+            print("interrupted; no task had finished, nothing is kept", file=sys.stderr)
+            return EXIT_INTERRUPTED
         print(f"interrupted; finished tasks are kept: continue with --resume (--out {args.out})", file=sys.stderr)
         return EXIT_INTERRUPTED
     if outcome.resumed_tasks:

@@ -39,7 +39,7 @@ from antagonist.experiments.sweep.spec import SweepSpec
 from antagonist.keypaths import brief
 from antagonist.scenario.tables import read_bytes
 
-__all__ = ["FORMAT", "Checkpoints", "atomic_write"]
+__all__ = ["FORMAT", "Checkpoints", "atomic_write", "missing_folders", "tidy_interrupted"]
 
 #: The checkpoint format this version writes and reads.
 FORMAT = 2
@@ -232,6 +232,31 @@ class Checkpoints:
     def remove(self):
         """Delete the folder (once the dataset holds every point)."""
         shutil.rmtree(self.folder, ignore_errors=True)
+
+
+def missing_folders(out) -> list[Path]:
+    """The folders of ``out`` (its parents first) that do not exist yet: what a run would create."""
+    out = Path(out)
+    return [p for p in (*reversed(out.parents), out) if not os.path.lexists(p)]
+
+
+def tidy_interrupted(out, name: str, created: list[Path]) -> int:
+    """After an interrupted run of the sweep ``name`` into ``out``: the number of finished
+    tasks checkpointed in ``out/NAME.checkpoints``. When there is none, the checkpoint
+    folder is removed if it holds no file, and so are the folders of ``created`` (from
+    :func:`missing_folders` before the run) that are left empty: a run stopped before its
+    first task leaves nothing behind. A file is never removed."""
+    folder = Path(out) / f"{name}.checkpoints"
+    with contextlib.suppress(OSError):
+        tasks = [p for p in folder.iterdir() if _TASK.fullmatch(p.name)]
+        if tasks:
+            return len(tasks)
+    with contextlib.suppress(OSError):
+        folder.rmdir()  # only if empty
+    for path in reversed(created):  # deepest first
+        with contextlib.suppress(OSError):
+            path.rmdir()
+    return 0
 
 
 def _checksum(body: dict) -> str:
