@@ -795,3 +795,75 @@ def test_ctrl_c_after_a_task_keeps_it_and_says_so(tmp_path, capsys, static, monk
     assert code == cli_sweep.EXIT_INTERRUPTED
     assert "finished tasks are kept: continue with --resume" in err, err
     assert (out / "static.checkpoints" / "task-000000.json").is_file()
+
+
+def shipped_base_with_duration(tmp_path, duration: str) -> Path:
+    text = bundled_base_text()
+    assert "duration = 5.0" in text
+    return write(tmp_path, text.replace("duration = 5.0", f"duration = {duration}", 1), "base.toml")
+
+
+def bundled_base_text() -> str:
+    from antagonist.scenario.bundled import resolve_file
+
+    return Path(resolve_file("fig3-high", "scenario")).read_text(encoding="utf-8")
+
+
+AXIS = '\n[[axes]]\npath = "activation.a2"\nvalues = [0.5]\n'
+
+
+@pytest.mark.parametrize(
+    ("label", "head", "fragment"),
+    [
+        # was "set: duration: ..." although there is no [set] table
+        ("invalid base", 'base = "base.toml"', "base (base.toml): duration: must be in (0, 100000] [s], got -1"),
+        # was "set: sweep: unknown key"
+        ("a sweep as its own base", 'base = "s.toml"', "sweep.base: 's.toml' is a sweep file, not a scenario file"),
+    ],
+)
+def test_misleading_base_errors(tmp_path, capsys, label, head, fragment):
+    shipped_base_with_duration(tmp_path, "-1.0")
+    path = write(tmp_path, f'[sweep]\nname = "x"\n{head}\nmetrics = ["k_min_reachable"]\n{AXIS}')
+    refused(capsys, ["sweep", str(path), *QUIET], fragment, tmp_path / "out")
+
+
+def test_a_set_error_is_still_blamed_on_set(tmp_path, capsys):
+    text = '[sweep]\nbase = "fig3-high"\nmetrics = ["k_min_reachable"]\n[set]\nduration = -1.0\n' + AXIS
+    refused(capsys, ["sweep", str(write(tmp_path, text)), *QUIET], "set: duration: must be in", tmp_path / "out")
+
+
+@pytest.mark.parametrize("bounds", ["low = 1.0, high = 0.0", "low = 0.5, high = 0.5"])
+def test_a_random_axis_needs_low_below_high(tmp_path, capsys, bounds):
+    text = (
+        '[sweep]\nbase = "fig3-high"\nmetrics = ["k_min_reachable"]\n[[axes]]\npath = "activation.a2"\n'
+        f"random = {{ {bounds}, n = 3 }}\n"
+    )
+    refused(
+        capsys, ["sweep", str(write(tmp_path, text)), *QUIET], "axes[0].random.low: must be below high", tmp_path / "o"
+    )
+
+
+@pytest.mark.parametrize(
+    ("metrics", "fragment"),
+    [
+        (
+            'metrics = [{ metric = "alpha_ptp", window = [10.0, 20.0] }]',
+            "sweep.metrics[0].window (alpha_ptp): must overlap",
+        ),
+        ('window = [6.0, 7.0]\nmetrics = ["alpha_ptp"]', "sweep.window (alpha_ptp): must overlap [0, 5] s"),
+        (
+            'metrics = [{ metric = "alpha_ptp", window = [-2.0, -1.0], name = "early" }]',
+            "sweep.metrics[0].window (early)",
+        ),
+    ],
+)
+def test_a_window_outside_the_run_is_refused(tmp_path, capsys, metrics, fragment):
+    # It gave NaN metrics at every point, silently.
+    text = f'[sweep]\nbase = "fig3-high"\n{metrics}\n{AXIS}'
+    refused(capsys, ["sweep", str(write(tmp_path, text)), *QUIET], fragment, tmp_path / "out")
+
+
+def test_a_window_within_a_longer_duration_of_an_axis_is_accepted(tmp_path):
+    text = '[sweep]\nbase = "fig3-high"\nmetrics = [{ metric = "alpha_ptp", window = [6.0, 8.0] }]\n'
+    text += '[[axes]]\npath = "duration"\nvalues = [5.0, 10.0]\n'
+    assert load_sweep(write(tmp_path, text)).metrics[0].window == (6.0, 8.0)

@@ -165,7 +165,12 @@ def sweep_from_dict(
     base_source = head["base"]
     if not isinstance(base_source, str) or not base_source or "\0" in base_source or len(base_source) > 4096:
         raise ValidationError("sweep.base", f"must be a scenario name or path, got {brief(repr(base_source))}")
-    base = read_scenario_file(resolve_file(base_source, "scenario", folder))
+    base_file = resolve_file(base_source, "scenario", folder)
+    base = read_scenario_file(base_file)
+    if isinstance(base, dict) and ("sweep" in base or "axes" in base):
+        raise ValidationError(
+            "sweep.base", f"{brief(repr(base_source))} is a sweep file, not a scenario file (the base is a scenario)"
+        )
     changes = data.get("set", {})
     if not isinstance(changes, dict):
         raise ValidationError("set", f"must be a table of key paths, got {brief(repr(changes))}")
@@ -173,7 +178,7 @@ def sweep_from_dict(
         changes = flatten_keys(changes)
         base_scenario = scenario_from_dict(with_changes(base, changes))
     except ValidationError as err:
-        raise ValidationError(f"set: {err.key}", err.message) from None
+        raise _base_or_set(err, base, changes, base_file) from None
 
     mode = head.get("mode", "grid")
     if mode not in ("grid", "zip"):
@@ -215,6 +220,8 @@ def sweep_from_dict(
             raise ValidationError(f"axes[{i}].name", f"{axis.name!r} is also a metric's name; names must differ")
         _check_axis_paths(i, axis, base, changes)
 
+    _check_windows(metrics, metrics_data, base_scenario.duration, axes)
+
     figure = head.get("figure")
     if figure is not None and (not isinstance(figure, str) or figure not in SWEEP_FIGURES):
         raise ValidationError(
@@ -223,6 +230,34 @@ def sweep_from_dict(
     if figure is not None:
         _check_figure_needs(SWEEP_FIGURES[figure], figure, mode, names, [m.name for m in metrics])
     return SweepSpec(name, description, base, base_source, tuple(axes), mode, metrics, chunk, seed, figure, changes)
+
+
+def _base_or_set(err: ValidationError, base: dict, changes: dict, base_file) -> ValidationError:
+    """The error of the base scenario with the ``[set]`` changes, blamed on the base file
+    when the base alone fails the same way (there may be no ``[set]`` table at all)."""
+    try:
+        scenario_from_dict(base)
+    except ValidationError as alone:
+        if not changes or alone.key == err.key:
+            return ValidationError(f"base ({Path(base_file).name}): {err.key}", err.message)
+    return ValidationError(f"set: {err.key}", err.message)
+
+
+def _check_windows(metrics, items: list, duration: float, axes):
+    """A window must overlap [0, duration] (the longest duration an axis gives): outside it
+    no sample falls in the window and the metric would be NaN at every point, silently."""
+    longest = duration
+    for axis in axes:
+        if "duration" in axis.paths:
+            longest = max([longest, *(v for v in axis.values if isinstance(v, float) and math.isfinite(v))])
+    for i, m in enumerate(metrics):
+        if m.window is None or (m.window[0] < longest and m.window[1] > 0.0):
+            continue
+        own = isinstance(items[i], dict) and "window" in items[i]
+        key = f"sweep.metrics[{i}].window ({m.name})" if own else f"sweep.window ({m.name})"
+        raise ValidationError(
+            key, f"must overlap [0, {longest:g}] s, the run's duration, got [{m.window[0]:g}, {m.window[1]:g}]"
+        )
 
 
 def _name(value, default: str) -> str:
@@ -342,6 +377,8 @@ def _generated(key, spec, kind, rng, room: int, too_many: str) -> np.ndarray:
     scale = spec.get("scale", "linear")
     if scale not in ("linear", "log"):
         raise ValidationError(f"{key}.scale", f"must be 'linear' or 'log', got {brief(repr(scale))}")
+    if kind == "random" and not lo < hi:
+        raise ValidationError(f"{key}.{lo_key}", f"must be below {hi_key}, got {lo_key} = {lo!r}, {hi_key} = {hi!r}")
     if scale == "log" and (lo <= 0 or hi <= 0):
         raise ValidationError(f"{key}.{lo_key}", "a log scale needs positive bounds")
     with np.errstate(all="ignore"):
