@@ -26,12 +26,12 @@ from antagonist.engine.drives import drive_kind
 from antagonist.engine.fixed_step import fail_size, run_fixed_step_kernel
 from antagonist.engine.guards import MB, check_run_size
 from antagonist.engine.prepare import RunPlan, prepare
-from antagonist.engine.results import SIGNAL_UNITS
+from antagonist.engine.results import SIGNAL_LONG_NAMES, SIGNAL_UNITS, flat_fields
 from antagonist.engine.signals import load_signal_names, run_signals
 from antagonist.errors import ValidationError
 from antagonist.scenario.core import Scenario, SolverOptions
 
-__all__ = ["BATCH_SIGNALS", "BatchResult", "run_variants", "simulate_batch", "variant_signals"]
+__all__ = ["BATCH_SIGNALS", "BatchResult", "run_variants", "simulate_batch", "variant_signals", "varied_fields"]
 
 _STATE_SIGNALS = ("alpha", "omega", "a1", "a2")
 #: Signals a batch can record without a second pass: the states, the activations and (for
@@ -78,20 +78,80 @@ class BatchResult:
         return np.array([not e for e in self.errors])
 
     def to_xarray(self, coords: dict[str, Sequence] | None = None):
-        """An xarray Dataset (dims ``variant``, ``time``); ``coords`` adds per-variant coordinates."""
+        """An xarray Dataset (dims ``variant``, ``time``) with the varied parameters as coordinates.
+
+        Parameters
+        ----------
+        coords : dict of str to sequence, optional
+            Per-variant coordinates to add (one value per variant). Default: every field
+            of the scenarios that differs between the variants (:func:`varied_fields`),
+            named by its path (``loads[0].amplitude``, ``plant.extensor.f_max``); ``{}``
+            adds none. ``variant`` (0 to n - 1) is always a coordinate.
+        """
         import xarray as xr
 
         data = {
-            name: (("variant", "time"), values, {"units": SIGNAL_UNITS.get(name, "")})
+            name: (
+                ("variant", "time"),
+                values,
+                {
+                    "units": SIGNAL_UNITS.get(name, "Nm" if name.startswith("tau_") else ""),
+                    "long_name": SIGNAL_LONG_NAMES.get(name, name),
+                },
+            )
             for name, values in self.signals.items()
         }
-        data["error"] = (("variant",), np.array(self.errors, dtype=object))
+        data["error"] = (
+            ("variant",),
+            np.array(self.errors, dtype=str),
+            {"long_name": "why a variant failed ('' if it ran)"},
+        )
         ds = xr.Dataset(
             data, coords={"time": ("time", self.time, {"units": "s"}), "variant": np.arange(len(self.errors))}
         )
-        for name, values in (coords or {}).items():
+        for name, values in (varied_fields(self.scenarios) if coords is None else coords).items():
             ds = ds.assign_coords({name: ("variant", np.asarray(values))})
         return ds
+
+
+def varied_fields(scenarios: Sequence[Scenario]) -> dict[str, np.ndarray]:
+    """The scenario fields that differ between variants, by path, with one value per variant.
+
+    Fields are compared by :func:`~antagonist.engine.results.flat_fields` (every leaf of
+    the scenario dataclasses by its path, ``loads[0].amplitude``); a field missing from some
+    variants (a different number of loads) or holding an array is left out. Numbers come
+    back as floats (None as NaN), anything else as strings.
+    """
+    flat = [flat_fields(sc) for sc in scenarios]
+    if len(flat) < 2:
+        return {}
+    out = {}
+    for path in flat[0]:
+        values = [f.get(path, _MISSING) for f in flat]
+        if any(v is _MISSING or isinstance(v, list | dict) for v in values):
+            continue
+        if all(_same(v, values[0]) for v in values[1:]):
+            continue
+        out[path] = _coordinate(values)
+    return out
+
+
+_MISSING = object()
+
+
+def _same(a, b) -> bool:
+    if isinstance(a, float) and isinstance(b, float) and a != a and b != b:  # NaN == NaN here
+        return True
+    return type(a) is type(b) and a == b
+
+
+def _coordinate(values: list) -> np.ndarray:
+    numeric = all(v is None or (isinstance(v, numbers.Real) and not isinstance(v, bool)) for v in values)
+    if numeric:
+        return np.array([np.nan if v is None else float(v) for v in values])
+    if all(isinstance(v, bool) for v in values):
+        return np.array(values, dtype=bool)
+    return np.array([str(v) for v in values], dtype=str)
 
 
 def simulate_batch(
