@@ -2,12 +2,20 @@
 
 from __future__ import annotations
 
+import tomllib
 from importlib import resources
 from pathlib import Path
 
 from antagonist.errors import ValidationError
 
-__all__ = ["bundled_scenario", "bundled_scenarios", "bundled_sweep", "bundled_sweeps", "resolve_file"]
+__all__ = [
+    "bundled_catalogue",
+    "bundled_scenario",
+    "bundled_scenarios",
+    "bundled_sweep",
+    "bundled_sweeps",
+    "resolve_file",
+]
 
 _MAX_NAME = 4096  # the longest path most systems take (PATH_MAX)
 
@@ -41,6 +49,33 @@ def bundled_sweep(name: str) -> Path:
         shipped = ", ".join(bundled_sweeps())
         raise ValidationError("sweep", f"no shipped sweep named {_brief(name)}; shipped: {shipped}")
     return Path(str(path))
+
+
+def bundled_catalogue() -> dict[str, list[dict[str, str]]]:
+    """The shipped scenarios and sweeps with their descriptions.
+
+    ``{"scenarios": [{"name": ..., "description": ...}, ...], "sweeps": [...]}``, each list
+    sorted by name; the description is the file's ``description`` (a sweep's
+    ``sweep.description``), "" if it has none. Reads the TOML only: nothing is validated
+    or imported beyond the standard library.
+    """
+    root = resources.files("antagonist")
+    out: dict[str, list[dict[str, str]]] = {}
+    for kind, folder, names in (
+        ("scenarios", "scenarios", bundled_scenarios()),
+        ("sweeps", "sweeps", bundled_sweeps()),
+    ):
+        rows = []
+        for name in names:
+            try:
+                data = tomllib.loads((root / folder / f"{name}.toml").read_text(encoding="utf-8"))
+            except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+                data = {}
+            table = data.get("sweep", {}) if kind == "sweeps" else data
+            description = table.get("description", "") if isinstance(table, dict) else ""
+            rows.append({"name": name, "description": description if isinstance(description, str) else ""})
+        out[kind] = rows
+    return out
 
 
 def _brief(name: str) -> str:
