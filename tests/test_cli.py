@@ -27,7 +27,9 @@ def test_equilibrium_reproduces_table3(capsys, a1, a2):
 
 
 def test_equilibrium_infeasible_is_reported_not_clipped(capsys):
-    out = run_json(capsys, "equilibrium", "--alpha", "-0.4", "--a1", "0", "--load-force", "-15")
+    # Exit status 3: no feasible equilibrium, printed all the same.
+    assert main(["equilibrium", "--alpha", "-0.4", "--a1", "0", "--load-force", "-15", "--json"]) == 3
+    out = json.loads(capsys.readouterr().out)
     assert out["feasible"] is False
     assert out["a2"] < 0
     assert out["eigenvalues"] is None

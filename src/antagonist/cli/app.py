@@ -10,7 +10,8 @@ from collections.abc import Sequence
 
 from antagonist._version import __version__
 from antagonist.cli import equilibrium, export, reproduce, run, stiffness, sweep
-from antagonist.cli.common import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_USAGE
+from antagonist.cli import list as list_command
+from antagonist.cli.common import EXIT_FAILURE, EXIT_INFEASIBLE, EXIT_INTERRUPTED, EXIT_USAGE
 from antagonist.errors import AntagonistError, ValidationError
 
 __all__ = ["build_parser", "main"]
@@ -24,7 +25,7 @@ UNITS_HELP = (
 NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)(e[-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
 
 # In the order they are listed by --help.
-COMMANDS = (stiffness, equilibrium, run, reproduce, sweep, export)
+COMMANDS = (stiffness, equilibrium, run, reproduce, sweep, export, list_command)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -46,7 +47,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="antagonist",
         description="Simulate, analyse and control a joint driven by two antagonistic Hill-type muscles.",
-        epilog=UNITS_HELP,
+        epilog=UNITS_HELP
+        + f" Exit status: 0 done, 1 the work failed, 2 a bad argument, {EXIT_INFEASIBLE} (equilibrium) no "
+        f"feasible equilibrium, {EXIT_INTERRUPTED} interrupted. Progress goes to stderr: with --json, stdout "
+        "is one JSON document.",
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", parser_class=_Parser)
@@ -59,8 +63,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status.
 
     0: done; 1: the work failed (:class:`~antagonist.errors.AntagonistError`, a file that
-    cannot be written); 2: a bad argument or input, refused before any work; 130:
-    interrupted (Ctrl-C). Errors are one line on stderr, without a traceback.
+    cannot be written); 2: a bad argument or input, refused before any work; 3: ``equilibrium``
+    found no feasible equilibrium (printed all the same); 130: interrupted (Ctrl-C). Errors
+    are one line on stderr, without a traceback; progress lines go to stderr too.
     """
     parser = build_parser()
     args = parser.parse_args(argv)

@@ -7,9 +7,12 @@ before any command runs.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
-from collections.abc import Callable
+import os
+import sys
+from collections.abc import Callable, Iterator
 
 import numpy as np
 
@@ -18,12 +21,16 @@ from antagonist.validation import UNIT_INTERVAL, Bounds, check_number
 
 EXIT_USAGE = 2  # a bad argument or input file, or an unusable --out: found before any work
 EXIT_FAILURE = 1  # the work failed: a simulation error, a full disk
+EXIT_INFEASIBLE = 3  # equilibrium: the solution needs an activation outside [0, 1] (it is printed)
 EXIT_INTERRUPTED = 130  # Ctrl-C: 128 + SIGINT, as a shell reports it
 
 # The names of antagonist.model.presets.PRESETS, spelled out: importing that module loads
 # numba (through the parameter records), which --help should not pay for. A test keeps
 # the two equal.
 PRESET_NAMES = ("paper", "calibrated")
+#: The preset of the state commands (stiffness, equilibrium) without --params: the one the
+#: shipped scenarios use.
+DEFAULT_PRESET = "calibrated"
 
 
 def number(bounds: Bounds | None = None, unit: str = "") -> Callable[[str], float]:
@@ -65,9 +72,10 @@ def add_params(p: argparse.ArgumentParser):
     """``--params PRESET`` and ``--json``, as the state commands take them."""
     p.add_argument(
         "--params",
-        default="paper",
+        default=DEFAULT_PRESET,
         choices=list(PRESET_NAMES),
-        help="plant parameter set (default: %(default)s; see docs/model.md)",
+        help="plant parameter set (default: %(default)s, as the shipped scenarios; 'paper' for every "
+        "value as printed, e.g. Table 3's activations; see docs/model.md)",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
@@ -85,6 +93,35 @@ def clean(value):
     if isinstance(value, float | np.floating):
         return float(value) if math.isfinite(value) else None
     return value
+
+
+def say(line: str) -> None:
+    """A progress or log line: on stderr, so that stdout holds only the command's output."""
+    print(line, file=sys.stderr, flush=True)
+
+
+@contextlib.contextmanager
+def stdout_to_stderr(enabled: bool = True) -> Iterator[None]:
+    """Send whatever the work prints to stdout (Python's ``print`` and, at the file
+    descriptor, compiled libraries' output) to stderr instead, so that a ``--json``
+    command's stdout is exactly one JSON document."""
+    if not enabled:
+        yield
+        return
+    sys.stdout.flush()
+    try:
+        saved = os.dup(1)
+        os.dup2(2, 1)
+    except OSError:  # no usable descriptors (an embedding host): redirect Python's stdout only
+        saved = None
+    try:
+        with contextlib.redirect_stdout(sys.stderr):
+            yield
+    finally:
+        sys.stderr.flush()
+        if saved is not None:
+            os.dup2(saved, 1)
+            os.close(saved)
 
 
 def print_json(record: dict):

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from antagonist.cli.common import ACTIVATION, ANGLE, add_params, emit, number
+from antagonist.cli.common import ACTIVATION, ANGLE, EXIT_INFEASIBLE, add_params, emit, number
 from antagonist.validation import Bounds
 
 STABILITY_KEYS = (
@@ -45,6 +45,10 @@ def add_parser(subparsers):
         "(given --a1), a1 (given --a2), or both (given --stiffness), then linearise "
         "the dynamics (7) there. A solution outside [0, 1] is reported infeasible, "
         "not clipped.",
+        epilog=f"Exit status: 0 if the equilibrium is feasible; {EXIT_INFEASIBLE} if it is not (the "
+        "unclipped solution and the reason are still printed, 'feasible' is false); 2 for a bad argument. "
+        "The default --params is calibrated, the preset of the shipped scenarios (it was paper before); "
+        "Table 3's activations are those of --params paper.",
     )
     p.add_argument("--alpha", type=ANGLE, required=True, help="equilibrium angle [rad]")
     given = p.add_mutually_exclusive_group(required=True)
@@ -103,4 +107,4 @@ def command(args) -> int:
     else:
         record.update(dict.fromkeys(STABILITY_KEYS))
     emit(args, record, UNITS, f"Equilibrium ({args.params} parameters)")
-    return 0
+    return 0 if eq.feasible else EXIT_INFEASIBLE

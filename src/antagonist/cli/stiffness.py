@@ -26,6 +26,7 @@ def add_parser(subparsers):
         "viscosity B [Nms/rad] at one state. At omega = 0, B jumps: both one-sided "
         "values are given (viscosity_flexing: omega -> 0+, viscosity_extending: "
         "omega -> 0-) and 'viscosity' is null.",
+        epilog="The default --params is calibrated, the preset of the shipped scenarios (it was paper before).",
     )
     p.add_argument("--alpha", type=ANGLE, required=True, help="joint angle [rad], 0 = horizontal")
     p.add_argument("--omega", type=number(Bounds(), "rad/s"), default=0.0, help="angular velocity [rad/s] (default 0)")
