@@ -91,9 +91,11 @@ def test_html_report_is_self_contained(output):
 
 def test_csv_files_are_byte_identical_across_runs(output, tmp_path, capsys):
     assert main(["reproduce", "--out", str(tmp_path), "--params", "calibrated", "--no-reference-check"]) == 0
-    lines = capsys.readouterr().out.splitlines()
-    assert re.match(r"\[ 1/\d+\] Fig. 2a \(calibrated\)", lines[0])  # progress, one line per step
-    assert lines[-1].startswith("total time ")
+    captured = capsys.readouterr()
+    progress = captured.err.splitlines()  # progress goes to stderr, the outcome to stdout
+    assert re.match(r"\[ 1/\d+\] Fig. 2a \(calibrated\)", progress[0])  # one line per step
+    assert captured.out.splitlines()[-1].startswith("total time ")
+    assert not any(re.match(r"\[ *\d+/\d+\]", line) for line in captured.out.splitlines())
     second = sorted(p.name for p in (tmp_path / "figures").glob("*.csv"))
     assert second
     for name in second:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from antagonist.cli.common import PRESET_NAMES, print_json
+from antagonist.cli.common import PRESET_NAMES, print_json, stdout_to_stderr
 from antagonist.errors import ValidationError
 
 #: The one-line error when the optional dependency is missing (exit status 2).
@@ -46,13 +46,14 @@ def command(args) -> int:
 
     scenario = load_scenario(resolve_file(args.scenario, "scenario"), params=args.params)
     mapping = osim_mapping(scenario, fit=args.fit)  # validates before anything is imported or written
-    try:
-        import_opensim()
-    except ImportError:
-        raise ValidationError("", MISSING_OPENSIM) from None
-    path = Path(args.osim)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    to_osim(mapping, path)
+    with stdout_to_stderr(args.json):  # OpenSim logs to stdout
+        try:
+            import_opensim()
+        except ImportError:
+            raise ValidationError("", MISSING_OPENSIM) from None
+        path = Path(args.osim)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        to_osim(mapping, path)
     if args.json:
         muscles = {m.name: mapping.properties(m) for m in mapping.muscles}
         print_json(

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from antagonist.cli.common import print_json
+from antagonist.cli.common import print_json, say, stdout_to_stderr
 
 
 def add_parser(subparsers):
@@ -27,7 +27,7 @@ def add_parser(subparsers):
     p.add_argument(
         "--no-reference-check", action="store_true", help="skip running the reference engine beside the fixed-step one"
     )
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("--quiet", action="store_true", help="no progress lines (they go to stderr)")
     p.add_argument("--json", action="store_true", help="print the files and verdicts as JSON")
     p.set_defaults(run=command)
     return p
@@ -39,9 +39,10 @@ def command(args) -> int:
     check_folder(args.out)  # before importing the experiments (numba, matplotlib)
     from antagonist.experiments.reproduction import reproduce
 
-    result = reproduce(
-        args.out, args.params, progress=None if args.quiet else print, check_reference=not args.no_reference_check
-    )
+    with stdout_to_stderr(args.json):
+        result = reproduce(
+            args.out, args.params, progress=None if args.quiet else say, check_reference=not args.no_reference_check
+        )
     if args.json:
         print_json(
             {

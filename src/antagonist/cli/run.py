@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from antagonist.cli.common import print_json
+from antagonist.cli.common import print_json, stdout_to_stderr
 from antagonist.errors import ValidationError
 
 
@@ -31,13 +31,19 @@ def add_parser(subparsers):
         help="controller gain preset replacing the file's controller.gains (paper or sample-sum)",
     )
     p.add_argument("--no-figure", action="store_true", help="do not draw the PNG")
-    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.add_argument(
+        "--json",
+        action="store_true",
+        help="print the summary and the files written as one JSON object; its 'units' entry gives the unit of "
+        "each summary and phase field, 'signal_units' that of each CSV column",
+    )
     p.set_defaults(run=command)
     return p
 
 
 def command(args) -> int:
     from antagonist.control.controller import GAIN_PRESETS
+    from antagonist.engine.results import SUMMARY_UNITS
     from antagonist.engine.simulate import simulate
     from antagonist.model.presets import PRESETS
     from antagonist.outputs import check_folder, output_folder
@@ -56,7 +62,7 @@ def command(args) -> int:
     scenario = load_scenario(resolve_file(args.scenario, "scenario"), params=args.params, gains=args.gains)
     # The folder is made and checked writable before the run, and removed again if the
     # run fails before writing into it; each file is written atomically.
-    with output_folder(args.out) as out:
+    with output_folder(args.out) as out, stdout_to_stderr(args.json):
         result = simulate(scenario)
         written = [result.to_csv(out / f"{scenario.name}.csv"), result.write_metadata(out / f"{scenario.name}.json")]
         if not args.no_figure:
@@ -67,7 +73,14 @@ def command(args) -> int:
             written += save_figure(axes[0].figure, out / f"{scenario.name}.png")
     summary = result.summary()
     if args.json:
-        print_json({**summary.as_dict(), "files": [str(p) for p in written]})
+        print_json(
+            {
+                **summary.as_dict(),
+                "files": [str(p) for p in written],
+                "units": SUMMARY_UNITS,
+                "signal_units": {name: result.unit(name) for name in result.names},
+            }
+        )
     else:
         print(summary.text())
         print("  wrote           " + ", ".join(str(p) for p in written))

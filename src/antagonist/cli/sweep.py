@@ -7,10 +7,12 @@ import math
 import os
 import sys
 
-from antagonist.cli.common import integer
+from antagonist.cli.common import integer, print_json, say, stdout_to_stderr
 from antagonist.errors import ValidationError
 
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as a shell reports it
+#: The failed points listed by --json (all of them are counted, and in the NetCDF file).
+MAX_LISTED_FAILURES = 100
 
 # The limits of antagonist.experiments.sweep (spec.MAX_POINTS, executors.MAX_WORKERS and
 # MAX_CONNECT_TIMEOUT), spelled out: importing those loads numba, which --help should not
@@ -83,7 +85,13 @@ def add_parser(subparsers):
     p.add_argument("--resume", action="store_true", help="continue an interrupted run from its checkpoints")
     p.add_argument("--restart", action="store_true", help="discard the checkpoints of an interrupted run, start over")
     p.add_argument("--no-figure", action="store_true", help="do not draw the PNG")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--quiet", action="store_true", help="no progress bar (it goes to stderr)")
+    p.add_argument(
+        "--json",
+        action="store_true",
+        help="print the outcome as one JSON object: the files written, the points, tasks and failures "
+        f"(the first {MAX_LISTED_FAILURES} failed points with their coordinates and reasons)",
+    )
     p.set_defaults(run=command)
     return p
 
@@ -99,29 +107,66 @@ def command(args) -> int:
         check_scheduler(args.scheduler)
     spec = load_sweep(resolve_file(args.sweep, "sweep"), max_points=args.max_points)
     workers = min(args.workers or os.cpu_count() or 1, spec.n_tasks)
-    print(
+    say(
         f"sweep '{spec.name}': {spec.n_points} points in {spec.n_tasks} tasks"
-        + (f" on {args.scheduler}" if args.scheduler else f", {workers} worker process(es)"),
-        flush=True,
+        + (f" on {args.scheduler}" if args.scheduler else f", {workers} worker process(es)")
     )
     try:
-        outcome = run_sweep(
-            spec,
-            args.out,
-            workers=args.workers,
-            scheduler=args.scheduler,
-            resume=args.resume,
-            restart=args.restart,
-            progress=not args.quiet,
-            figure=not args.no_figure,
-            connect_timeout=args.connect_timeout,
-        )
+        with stdout_to_stderr(args.json):
+            outcome = run_sweep(
+                spec,
+                args.out,
+                workers=args.workers,
+                scheduler=args.scheduler,
+                resume=args.resume,
+                restart=args.restart,
+                progress=not args.quiet,
+                figure=not args.no_figure,
+                connect_timeout=args.connect_timeout,
+            )
     except KeyboardInterrupt:
         print(f"interrupted; finished tasks are kept: continue with --resume (--out {args.out})", file=sys.stderr)
         return EXIT_INTERRUPTED
+    failed = outcome.failed_points
+    if args.json:
+        print_json(_outcome_record(spec, outcome, args.out))
+        return 0
     if outcome.resumed_tasks:
         print(f"resumed: {outcome.resumed_tasks} task(s) from checkpoints, {outcome.ran_tasks} run now")
-    failed = outcome.failed_points
     print(f"{spec.n_points} points in {outcome.wall_time:.1f} s; {failed} failed (see the 'error' variable)")
     print("wrote " + ", ".join(str(p) for p in outcome.files))
     return 0
+
+
+def _outcome_record(spec, outcome, out) -> dict:
+    """The ``--json`` document: what was written and what failed, with units."""
+    import numpy as np
+
+    ds = outcome.dataset
+    errors = ds["error"]
+    codes = errors.values.astype(str)
+    failures = []
+    for index in np.argwhere(codes != "")[:MAX_LISTED_FAILURES]:
+        point = errors[tuple(index)]
+        failures.append(
+            {
+                "point": int(np.ravel_multi_index(tuple(index), codes.shape)),
+                "at": {name: point.coords[name].item() for name in point.coords},
+                "error": str(point.item()),
+            }
+        )
+    units = {name: str(ds[name].attrs.get("units", "")) for name in [*ds.coords, *ds.data_vars] if name != "error"}
+    return {
+        "sweep": spec.name,
+        "out": str(out),
+        "files": [str(p) for p in outcome.files],
+        "points": spec.n_points,
+        "tasks": spec.n_tasks,
+        "ran_tasks": outcome.ran_tasks,
+        "resumed_tasks": outcome.resumed_tasks,
+        "failed_points": outcome.failed_points,
+        "failures": failures,
+        "failures_listed": len(failures),
+        "wall_time": outcome.wall_time,
+        "units": {**{k: v for k, v in units.items() if v}, "wall_time": "s"},
+    }

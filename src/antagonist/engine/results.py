@@ -18,6 +18,7 @@ from antagonist.outputs import atomic_open, atomic_path, write_text
 __all__ = [
     "SIGNAL_LONG_NAMES",
     "SIGNAL_UNITS",
+    "SUMMARY_UNITS",
     "PhaseSummary",
     "RunSummary",
     "SimulationResult",
@@ -83,6 +84,34 @@ SIGNAL_LONG_NAMES = {
     "a_alpha1": "position command a_alpha1 (extensor)",
     "a_alpha2": "position command a_alpha2 (flexor)",
     "a_k": "stiffness command a_K",
+}
+
+#: Unit of each field of :meth:`RunSummary.as_dict` and of its phases (those without one
+#: are dimensionless or text).
+SUMMARY_UNITS = {
+    "duration": "s",
+    "final_alpha": "rad",
+    "final_omega": "rad/s",
+    "alpha_min": "rad",
+    "alpha_min_time": "s",
+    "alpha_max": "rad",
+    "alpha_max_time": "s",
+    "omega_max_abs": "rad/s",
+    "target": "rad",
+    "band": "rad",
+    "final_swing": "rad",
+    "final_swing_window": "s",
+    "limit_max_penetration": "rad",
+    "limit_contact_time": "s",
+    "stiffness_min": "Nm/rad",
+    "stiffness_max": "Nm/rad",
+    "adaptation_max": "Nm/rad",
+    "start": "s",
+    "end": "s",
+    "settled_at": "s",
+    "peak_deviation": "rad",
+    "k_star_max": "Nm/rad",
+    "k_star_s_max": "Nm/rad",
 }
 
 #: Band around the target angle used for settling [rad].

@@ -9,6 +9,7 @@ connection. Only then is the output folder created and the sweep run.
 from __future__ import annotations
 
 import contextlib
+import sys
 import time as _time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -143,7 +144,15 @@ def _close(client):
 def _progress_bar(total: int, initial: int, enabled: bool):
     from tqdm import tqdm
 
-    return tqdm(total=total, initial=initial, unit="run", disable=not enabled, smoothing=0.1, dynamic_ncols=True)
+    return tqdm(
+        total=total,
+        initial=initial,
+        unit="run",
+        disable=not enabled,
+        smoothing=0.1,
+        dynamic_ncols=True,
+        file=sys.stderr,  # stdout is the command's output (one JSON document with --json)
+    )
 
 
 def _warm_up(spec: SweepSpec):
