@@ -85,7 +85,7 @@ def add_parser(subparsers):
     p.add_argument("--resume", action="store_true", help="continue an interrupted run from its checkpoints")
     p.add_argument("--restart", action="store_true", help="discard the checkpoints of an interrupted run, start over")
     p.add_argument("--no-figure", action="store_true", help="do not draw the PNG")
-    p.add_argument("--quiet", action="store_true", help="no progress bar (it goes to stderr)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar and no log line (both go to stderr)")
     p.add_argument(
         "--json",
         action="store_true",
@@ -107,9 +107,8 @@ def command(args) -> int:
         check_scheduler(args.scheduler)
     spec = load_sweep(resolve_file(args.sweep, "sweep"), max_points=args.max_points)
     workers = min(args.workers or os.cpu_count() or 1, spec.n_tasks)
-    say(
-        f"sweep '{spec.name}': {spec.n_points} points in {spec.n_tasks} tasks"
-        + (f" on {args.scheduler}" if args.scheduler else f", {workers} worker process(es)")
+    header = f"sweep '{spec.name}': {spec.n_points} points in {spec.n_tasks} tasks" + (
+        f" on {args.scheduler}" if args.scheduler else f", {workers} worker process(es)"
     )
     try:
         with stdout_to_stderr(args.json):
@@ -123,6 +122,7 @@ def command(args) -> int:
                 progress=not args.quiet,
                 figure=not args.no_figure,
                 connect_timeout=args.connect_timeout,
+                on_start=None if args.quiet else lambda: say(header),  # once nothing more can be refused
             )
     except KeyboardInterrupt:
         print(f"interrupted; finished tasks are kept: continue with --resume (--out {args.out})", file=sys.stderr)

@@ -63,6 +63,7 @@ def run_sweep(
     connect_timeout: float = CONNECT_TIMEOUT,
     security=None,
     report: Callable[[str], None] | None = None,
+    on_start: Callable[[], None] | None = None,
 ) -> SweepOutcome:
     """Run a sweep and write ``out/NAME.nc``, ``out/NAME.csv`` and (if it has one) ``out/NAME.png``.
 
@@ -91,6 +92,10 @@ def run_sweep(
         TLS settings for the scheduler connection (default: Dask's configuration).
     report : callable, optional
         Called with one line per checkpoint that fails verification (default: print it on stderr).
+    on_start : callable, optional
+        Called once everything that can be refused has passed, just before the progress bar
+        starts (the command line prints its log line there, on stderr, so that a refused
+        sweep prints only its error).
     """
     started = _time.perf_counter()
     if resume and restart:
@@ -117,6 +122,8 @@ def run_sweep(
         except OSError as err:
             raise ValidationError("--out", f"cannot create the output directory ({err})") from None
         checkpoints.prepare()
+        if on_start is not None:
+            on_start()
         bar = stack.enter_context(
             _progress_bar(spec.n_points, sum(len(checkpoints.load(k)["errors"]) for k in done), progress)
         )
