@@ -495,8 +495,12 @@ def test_reproduce_full_disk_midway_leaves_complete_files_only(tmp_path, monkeyp
     monkeypatch.setattr(matplotlib.figure.Figure, "savefig", third_save_fails)
     code, stdout, err = call(capsys, ["reproduce", "--params", "paper", "--no-reference-check", "--out", out])
     assert code == 1
-    assert_one_line(err, "antagonist reproduce: error: cannot write the output ([Errno 28]")
-    assert "[ 1/" in stdout
+    *progress, error = err.strip().splitlines()  # the progress lines go to stderr, before the error
+    assert_one_line(error, "antagonist reproduce: error: cannot write the output ([Errno 28]")
+    assert progress
+    assert all(line.startswith("[") for line in progress), err
+    assert "[ 1/" in progress[0]
+    assert stdout == ""
     figures = sorted(os.listdir(out / "figures"))
     assert figures == ["fig2a-paper.csv", "fig2a-paper.png", "fig2a-paper.svg"]  # the old fig2a-paper.png replaced
     assert all(complete(out / "figures" / name) for name in figures)
