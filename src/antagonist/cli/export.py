@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from antagonist.cli.common import PRESET_NAMES, print_json
+from antagonist.cli.common import PRESET_NAMES, print_json, stdout_to_stderr
 from antagonist.errors import ValidationError
 
 #: The one-line error when the optional dependency is missing (exit status 2).
@@ -67,7 +67,7 @@ def command(args) -> int:
     path = check_target(args.osim)
     # The folder is made and checked writable before any work, and removed again if it was
     # made here and the export fails (a bad scenario included); the file is written atomically.
-    with output_folder(path.parent, "--osim"):
+    with output_folder(path.parent, "--osim"), stdout_to_stderr(args.json):  # OpenSim logs to stdout
         scenario = load_scenario(resolve_file(args.scenario, "scenario"), params=args.params)
         mapping = osim_mapping(scenario, fit=args.fit)  # validates before OpenSim is imported
         try:
