@@ -3,9 +3,23 @@
 :func:`paper_claims` evaluates every number (Tables 1 and 3) and qualitative claim
 (Sections 4 and 6, Fig. 2b) the paper states against our results; each verdict is
 computed, with a one-line reason.
+
+Each row is a dict. The text columns of the report: ``section``, ``quantity``, ``paper``
+(the paper's value as printed), and per parameter set ``ours``, ``verdict`` (one of
+:data:`VERDICTS`) and ``reason``. The same comparison as numbers: ``id`` (a stable slug),
+``paper_value`` (the paper's number, None for a qualitative claim), ``unit`` (of
+``paper_value`` and of ``numbers[p]["ours"]``; None when dimensionless), ``tolerance`` and
+``tolerance_kind`` (``"relative"``: ``|ours / paper − 1| ≤ tolerance``; ``"absolute"``:
+``|ours − paper| ≤ tolerance``; both None where the verdict is a comparison of our own
+numbers), ``criterion`` (what "agrees" means, in words), and per parameter set
+``numbers[p]``: ``ours`` (the number compared with ``paper_value``, or None), ``deviation``
+(``ours − paper_value``, or None), and the other numbers the verdict was computed from, each
+under its own name.
 """
 
 from __future__ import annotations
+
+import re
 
 import numpy as np
 
@@ -20,22 +34,79 @@ from antagonist.model.paper import TABLE_1, TABLE_3
 from antagonist.model.presets import preset
 from antagonist.viz.figures import fig8_phases
 
-__all__ = ["paper_claims"]
+__all__ = ["VERDICTS", "paper_claims", "slug"]
+
+#: The verdicts a row can carry, each with what it means.
+VERDICTS = {
+    "agrees": "our result matches the paper's value or claim within the stated tolerance",
+    "differs": "our result does not match; the reason column says why",
+}
 
 
 def _fmt(x, digits=3) -> str:
     return f"{x:.{digits}g}"
 
 
+def slug(text: str) -> str:
+    """Lower-case letters, digits, dots and hyphens: an id and an HTML anchor."""
+    return re.sub(r"[^a-z0-9.]+", "-", text.lower()).strip("-")
+
+
+def _number(x):
+    """Plain Python numbers (None, and lists and dicts of them kept) for JSON."""
+    if x is None:
+        return None
+    if isinstance(x, dict):
+        return {k: _number(v) for k, v in x.items()}
+    if isinstance(x, list | tuple | np.ndarray):
+        return [_number(v) for v in x]
+    if isinstance(x, bool | np.bool_):
+        return bool(x)
+    if isinstance(x, int | np.integer):
+        return int(x)
+    return float(x)
+
+
 def paper_claims(run: Runs) -> list[dict]:
     """Every number and claim the paper states, with ours for each parameter set and a verdict."""
     rows = []
 
-    def add(section, quantity, paper, evaluate):
-        row = {"section": section, "quantity": quantity, "paper": paper, "ours": {}, "verdict": {}, "reason": {}}
+    def add(
+        section,
+        quantity,
+        paper,
+        evaluate,
+        *,
+        criterion,
+        paper_value=None,
+        unit=None,
+        tolerance=None,
+        tolerance_kind=None,
+    ):
+        row = {
+            "id": slug(f"{section} {quantity}"),
+            "section": section,
+            "quantity": quantity,
+            "paper": paper,
+            "paper_value": _number(paper_value),
+            "unit": unit,
+            "tolerance": _number(tolerance),
+            "tolerance_kind": tolerance_kind,
+            "criterion": criterion,
+            "ours": {},
+            "verdict": {},
+            "reason": {},
+            "numbers": {},
+        }
         for p in run.params:
-            value, ok, reason = evaluate(p)
+            value, ok, reason, numbers = evaluate(p)
             row["ours"][p], row["verdict"][p], row["reason"][p] = value, "agrees" if ok else "differs", reason
+            ours = numbers.pop("ours", None)
+            deviation = None if ours is None or paper_value is None else ours - paper_value
+            row["numbers"][p] = {"ours": _number(ours), "deviation": _number(deviation)} | {
+                k: _number(v) for k, v in numbers.items()
+            }
+        assert len({r["id"] for r in rows} | {row["id"]}) == len(rows) + 1, row["id"]
         rows.append(row)
 
     def k_max(p):
@@ -50,21 +121,43 @@ def paper_claims(run: Runs) -> list[dict]:
             abs(rel) <= 0.02,
             f"{100 * rel:+.1f} %; not traced to a misprint (over [−π/2, π/2] the largest K is "
             f"{k_wide[i]:.1f} at {wide[i]:.3f} rad, outside the working range)",
+            {"ours": k, "relative_deviation": rel, "alpha": at, "K_max_wide": k_wide[i], "alpha_wide": wide[i]},
         )
 
-    add("Table 1", "K_max, max co-activation, low velocity", "35 Nm/rad", k_max)
+    add(
+        "Table 1",
+        "K_max, max co-activation, low velocity",
+        "35 Nm/rad",
+        k_max,
+        paper_value=TABLE_1["K_max"],
+        unit="Nm/rad",
+        tolerance=0.02,
+        tolerance_kind="relative",
+        criterion="within 2 % of the paper's value",
+    )
 
     def b_max(p):
         b, at = max_viscosity(preset(p))
-        ok = abs(b / TABLE_1["B_max"] - 1) <= 0.02
+        rel = b / TABLE_1["B_max"] - 1
+        ok = abs(rel) <= 0.02
         reason = (
             "V_max fitted to this value (the calibrated preset)"
             if p == "calibrated"
             else f"{TABLE_1['B_max'] / b:.1f}× lower: the printed V_max = 150 m/s (MODEL.md 5.2)"
         )
-        return f"{b:.3g} Nms/rad at α = {at:.3f} rad", ok, reason
+        return (f"{b:.3g} Nms/rad at α = {at:.3f} rad", ok, reason, {"ours": b, "relative_deviation": rel, "alpha": at})
 
-    add("Table 1", "B_max, max co-activation, low velocity", "4 Nms/rad", b_max)
+    add(
+        "Table 1",
+        "B_max, max co-activation, low velocity",
+        "4 Nms/rad",
+        b_max,
+        paper_value=TABLE_1["B_max"],
+        unit="Nms/rad",
+        tolerance=0.02,
+        tolerance_kind="relative",
+        criterion="within 2 % of the paper's value",
+    )
 
     for case in CASES:
         a1, a2_paper = TABLE_3["cases"][case]
@@ -76,9 +169,19 @@ def paper_claims(run: Runs) -> list[dict]:
                 f"{eq.a2:.3f}",
                 eq.feasible and abs(d) <= 0.01,
                 f"{d:+.3f}: the paper rounds; needs the load mass's weight in τ_G (MODEL.md 5.1)",
+                {"ours": eq.a2, "a1": a1, "feasible": eq.feasible},
             )
 
-        add("Table 3", f"a2 for a1 = {a1:g} ({case})", f"{a2_paper:g}", a2_eval)
+        add(
+            "Table 3",
+            f"a2 for a1 = {a1:g} ({case})",
+            f"{a2_paper:g}",
+            a2_eval,
+            paper_value=a2_paper,
+            tolerance=0.01,
+            tolerance_kind="absolute",
+            criterion="a feasible equilibrium with a2 within 0.01 of the paper's value",
+        )
 
     def stable_all(p):
         ok = []
@@ -90,9 +193,19 @@ def paper_claims(run: Runs) -> list[dict]:
             f"stable in all three (ζ = {zetas})",
             all(lin.stable for lin in ok),
             "linearisation at α* (both one-sided Jacobians)",
+            {
+                "damping_ratio": {c: lin.damping_ratio for c, lin in zip(CASES, ok, strict=True)},
+                "stable": {c: lin.stable for c, lin in zip(CASES, ok, strict=True)},
+            },
         )
 
-    add("Section 4", "α* is a stable equilibrium in all analysed cases", "stable", stable_all)
+    add(
+        "Section 4",
+        "α* is a stable equilibrium in all analysed cases",
+        "stable",
+        stable_all,
+        criterion="the linearisation at α* is stable for low, medium and high co-activation",
+    )
 
     def rms(res, lo=0.0, hi=5.0):
         m = (res.time >= lo) & (res.time <= hi)
@@ -104,9 +217,16 @@ def paper_claims(run: Runs) -> list[dict]:
             f"RMS |α − α*| = {', '.join(_fmt(x) for x in r)} rad",
             r[0] > r[1] > r[2],
             "low > medium > high over the 5 s" if r[0] > r[1] > r[2] else "order broken",
+            {"rms_rad": dict(zip(CASES, r, strict=True))},
         )
 
-    add("Section 4", "oscillations decrease with co-activation (Fig. 3a-c)", "low > medium > high", ordering)
+    add(
+        "Section 4",
+        "oscillations decrease with co-activation (Fig. 3a-c)",
+        "low > medium > high",
+        ordering,
+        criterion="RMS |α − α*| over 0 to 5 s: low > medium > high",
+    )
 
     def peak(res, lo, hi):
         m = (res.time >= lo) & (res.time < hi)
@@ -120,15 +240,35 @@ def paper_claims(run: Runs) -> list[dict]:
             f"peak |α − α*| after 2 s: {with_i:.3f} rad with the impulse, {without:.3f} without",
             with_i > without,
             "against the same run without the impulse",
+            {"ours": with_i, "without_impulse": without},
         )
 
-    add("Section 4", "low: the impulse makes the oscillations higher", "higher", low_impulse)
+    add(
+        "Section 4",
+        "low: the impulse makes the oscillations higher",
+        "higher",
+        low_impulse,
+        unit="rad",
+        criterion="peak |α − α*| after 2 s is larger than in the same run without the impulse",
+    )
 
     def medium_impulse(p):
         lo, med = peak(run.fig3("low", p), 2.0, 5.0), peak(run.fig3("medium", p), 2.0, 5.0)
-        return (f"max |α − α*| after 2 s: {med:.3f} rad (low: {lo:.3f})", med < lo, "medium against low")
+        return (
+            f"max |α − α*| after 2 s: {med:.3f} rad (low: {lo:.3f})",
+            med < lo,
+            "medium against low",
+            {"ours": med, "low": lo},
+        )
 
-    add("Section 4", "medium: the impulse has a slighter effect", "slighter than low", medium_impulse)
+    add(
+        "Section 4",
+        "medium: the impulse has a slighter effect",
+        "slighter than low",
+        medium_impulse,
+        unit="rad",
+        criterion="peak |α − α*| after 2 s is smaller than with low co-activation",
+    )
 
     def settles(p):
         res = run.fig3("high", p)
@@ -142,24 +282,59 @@ def paper_claims(run: Runs) -> list[dict]:
             else f"barely damped (linearised ζ = {zeta:.3f}): still swinging {res.summary().final_swing:.2f} rad "
             f"p-p over the last {res.summary().final_swing_window:g} s"
         )
-        return text, ok, reason
+        numbers = {
+            "ours": phase.settled_at,
+            "limit": TABLE_3["impulse_time"],
+            "damping_ratio": zeta,
+            "final_swing_rad": res.summary().final_swing,
+        }
+        return text, ok, reason, numbers
 
-    add("Section 4", "high: reaches the equilibrium after 2 s", "settled by 2 s", settles)
+    add(
+        "Section 4",
+        "high: reaches the equilibrium after 2 s",
+        "settled by 2 s",
+        settles,
+        unit="s",
+        criterion="within ±0.02 rad of α* before the impulse at 2 s",
+    )
 
     def small_perturbation(p):
         d = peak(run.fig3("high", p), 2.0, 5.0)
-        return f"max |α − α*| after 2 s: {d:.3f} rad", d < 0.1, "small: below 0.1 rad"
+        return f"max |α − α*| after 2 s: {d:.3f} rad", d < 0.1, "small: below 0.1 rad", {"ours": d, "limit": 0.1}
 
-    add("Section 4", "high: the impulse produces a small perturbation", "small", small_perturbation)
+    add(
+        "Section 4",
+        "high: the impulse produces a small perturbation",
+        "small",
+        small_perturbation,
+        unit="rad",
+        criterion="peak |α − α*| after 2 s below 0.1 rad",
+    )
 
     def jump(p):
         alpha, stiffness = fig2b_stiffness(preset(p))
         k = stiffness[1.0]
         i = int(np.argmax(np.abs(np.diff(k))))
         at = 0.5 * (alpha[i] + alpha[i + 1])
-        return f"jump at α = {at:.3f} rad", abs(at - 0.8) < 0.05, "where M2 leaves its active force-length curve"
+        return (
+            f"jump at α = {at:.3f} rad",
+            abs(at - 0.8) < 0.05,
+            "where M2 leaves its active force-length curve",
+            {"ours": at},
+        )
 
-    add("Fig. 2b", "stiffness jumps near α ≈ 0.8 rad", "≈ 0.8 rad", jump)
+    add(
+        "Fig. 2b",
+        "stiffness jumps near α ≈ 0.8 rad",
+        "≈ 0.8 rad",
+        jump,
+        paper_value=0.8,
+        unit="rad",
+        tolerance=0.05,
+        tolerance_kind="absolute",
+        criterion="the largest step of K(α) at full co-activation lies within 0.05 rad of 0.8 rad",
+    )
 
     for gains in (SHIPPED_GAINS, "paper"):
         tag = "" if gains == SHIPPED_GAINS else " (literal c_S = 0.25)"
@@ -167,10 +342,20 @@ def paper_claims(run: Runs) -> list[dict]:
         def one_muscle(p, gains=gains):
             res = run.closed("fig7", p, gains)
             both = int(np.count_nonzero((res.a_alpha1 > 0) & (res.a_alpha2 > 0)))
-            return f"{both} samples with both > 0", both == 0, "reciprocal inhibition (15)"
+            return f"{both} samples with both > 0", both == 0, "reciprocal inhibition (15)", {"ours": both}
 
         if gains == SHIPPED_GAINS:
-            add("Section 6.1", "the position controller activates one muscle at a time", "one at a time", one_muscle)
+            add(
+                "Section 6.1",
+                "the position controller activates one muscle at a time",
+                "one at a time",
+                one_muscle,
+                paper_value=0,
+                unit="samples",
+                tolerance=0,
+                tolerance_kind="absolute",
+                criterion="no sample of Fig. 7 with both a_α1 > 0 and a_α2 > 0",
+            )
 
             def summed(p):
                 res = run.closed("fig7", p)
@@ -178,9 +363,23 @@ def paper_claims(run: Runs) -> list[dict]:
                     np.abs(res.a1 - np.clip(res.a_alpha1 + res.a_k, 0, 1)).max(),
                     np.abs(res.a2 - np.clip(res.a_alpha2 + res.a_k, 0, 1)).max(),
                 )
-                return f"max |a_i − sat(a_αi + a_K)| = {err:.0e}", err == 0, "the Renshaw cell sums and saturates"
+                return (
+                    f"max |a_i − sat(a_αi + a_K)| = {err:.0e}",
+                    err == 0,
+                    "the Renshaw cell sums and saturates",
+                    {"ours": err},
+                )
 
-            add("Section 6.1", "both muscles receive a_K; a_i = a_αi + a_K", "sum", summed)
+            add(
+                "Section 6.1",
+                "both muscles receive a_K; a_i = a_αi + a_K",
+                "sum",
+                summed,
+                paper_value=0,
+                tolerance=0,
+                tolerance_kind="absolute",
+                criterion="a_i equals sat(a_αi + a_K) exactly at every sample of Fig. 7",
+            )
 
         def adapts7(p, gains=gains):
             res = run.closed("fig7", p, gains)
@@ -189,9 +388,17 @@ def paper_claims(run: Runs) -> list[dict]:
                 f"K*_S up to {k_s:.3g} Nm/rad",
                 k_s > 0.5,
                 ("visible rise of K* under the load" if k_s > 0.5 else "invisible: K*_S < 0.01 (MODEL.md 5.3)"),
+                {"ours": k_s, "limit": 0.5},
             )
 
-        add("Section 6.1", "the adaptive block raises K* while the error is large" + tag, "K* rises", adapts7)
+        add(
+            "Section 6.1",
+            "the adaptive block raises K* while the error is large" + tag,
+            "K* rises",
+            adapts7,
+            unit="Nm/rad",
+            criterion="the adaptive stiffness K*_S of Fig. 7 exceeds 0.5 Nm/rad",
+        )
 
         def reduced(p, gains=gains):
             res = run.closed("fig7", p, gains)
@@ -202,9 +409,17 @@ def paper_claims(run: Runs) -> list[dict]:
                 f"α peak-to-peak {before:.3f} → {after:.3f} rad",
                 after < before,
                 "over one load period before and after K* doubles",
+                {"ours": after, "before": before},
             )
 
-        add("Section 6.1", "doubling K* reduces the load's effect on α" + tag, "reduced", reduced)
+        add(
+            "Section 6.1",
+            "doubling K* reduces the load's effect on α" + tag,
+            "reduced",
+            reduced,
+            unit="rad",
+            criterion="α peak-to-peak over the last load period is below that before K* doubles at 3 s",
+        )
 
         def kmax(res, lo, hi):
             m = (res.time >= lo) & (res.time < hi)
@@ -226,9 +441,17 @@ def paper_claims(run: Runs) -> list[dict]:
                 f"rises in contact, K*_CNS = {k_cns(res, later):g} after"
                 if rises
                 else "no visible rise (MODEL.md 5.3)",
+                {"ours": k, "K_star_after": back, "K_cns_before": k_cns(res, start), "K_cns_after": k_cns(res, later)},
             )
 
-        add("Section 6.2", "K* rises at the collision and returns to K*_CNS" + tag, "rises, returns", collision)
+        add(
+            "Section 6.2",
+            "K* rises at the collision and returns to K*_CNS" + tag,
+            "rises, returns",
+            collision,
+            unit="Nm/rad",
+            criterion="max K* in contact exceeds 4/3 of K*_CNS, and K* equals K*_CNS 1 s after the contact",
+        )
 
         def frequency(p, gains=gains):
             res = run.closed("fig8", p, gains)
@@ -238,9 +461,17 @@ def paper_claims(run: Runs) -> list[dict]:
                 f"max K* {low:.3g} ({f_low:g} rad/s) vs {high:.3g} Nm/rad ({f_high:g} rad/s)",
                 high > 2 * low,
                 "compliant at low, stiff at high frequency" if high > 2 * low else "no contrast",
+                {"ours": high, "low_frequency": low, "f_low_rad_s": f_low, "f_high_rad_s": f_high},
             )
 
-        add("Section 6.2", "K* stays low at 4 rad/s and rises at 40 rad/s" + tag, "low / high", frequency)
+        add(
+            "Section 6.2",
+            "K* stays low at 4 rad/s and rises at 40 rad/s" + tag,
+            "low / high",
+            frequency,
+            unit="Nm/rad",
+            criterion="max K* at the high frequency is more than twice that at the low frequency",
+        )
 
         def pulses(p, gains=gains):
             res = run.closed("fig8", p, gains)
@@ -251,7 +482,15 @@ def paper_claims(run: Runs) -> list[dict]:
                 "max K* " + ", ".join(f"{k:.3g}" for k in ks) + " Nm/rad",
                 min(ks) > 4.0 / 3.0 * before,
                 f"K*_CNS = {before:g} before each pulse",
+                {"ours": min(ks), "per_pulse": ks, "K_cns_before": before},
             )
 
-        add("Section 6.2", "K* rises at each torque pulse" + tag, "rises", pulses)
+        add(
+            "Section 6.2",
+            "K* rises at each torque pulse" + tag,
+            "rises",
+            pulses,
+            unit="Nm/rad",
+            criterion="max K* within 0.2 s of every pulse exceeds 4/3 of K*_CNS",
+        )
     return rows
