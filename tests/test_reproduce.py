@@ -1,5 +1,6 @@
 """`antagonist reproduce`: the whole output directory, the report's table, determinism."""
 
+import json
 import re
 
 import matplotlib.image as mpimg
@@ -71,7 +72,7 @@ def test_report_has_a_row_for_each_stated_number(output):
     text = (output / "REPORT.md").read_text()
     table = [line for line in text.splitlines() if line.startswith("| ")]
     for quantity in STATED:
-        rows = [r for r in table if quantity in r]
+        rows = [r for r in table if quantity.replace("*", "\\*") in r]  # Markdown escapes the *
         assert rows, quantity
         for r in rows:
             assert re.search(r"\| (agrees|differs) \|.*\| (agrees|differs) \|", r), r
@@ -87,13 +88,55 @@ def test_html_report_is_self_contained(output):
     images = re.findall(r'<img [^>]*src="([^"]+)"', html)
     assert len(images) == len(expected_files())
     assert all(src.startswith("data:image/png;base64,") for src in images)
+    # Each figure links to its SVG and its numbers, beside report.html.
+    for name in expected_files():
+        for suffix in ("svg", "csv"):
+            assert f'href="figures/{name}.{suffix}"' in html, name
+
+
+def test_html_report_renders_the_markdown_and_the_verdicts(output):
+    html = (output / "report.html").read_text()
+    assert '<meta name="viewport" content="width=device-width, initial-scale=1">' in html
+    assert "<em>Physiologically based control laws" in html  # the intro's *...* is italic, not literal
+    assert "*Physiologically" not in html
+    agree = len(re.findall(r'<span class="badge badge-agrees"[^>]*>agrees</span>', html))
+    differ = len(re.findall(r'<span class="badge badge-differs"[^>]*>differs</span>', html))
+    assert agree + differ == 2 * (len(STATED) + 5)  # five claims are checked with both gain sets
+    assert f"{agree} of {agree + differ} verdicts agree with the paper" in html
+    assert 'class="badge badge-agrees"' in html
+    assert 'class="badge badge-differs"' in html
+    # A contents list whose every link has its target.
+    toc = re.search(r'<nav class="toc".*?</nav>', html, re.S)[0]
+    targets = re.findall(r'href="#([^"]+)"', toc)
+    assert len(targets) > 20
+    for t in targets:
+        assert f'id="{t}"' in html, t
+    # Every table scrolls in a box of its own; the paper and calibrated figures share a row.
+    assert html.count("<table") == html.count('<div class="table-wrap"><table')
+    for f in PAPER_FIGURES:
+        row = re.search(rf'<div class="figure-row">\n<figure id="{f}-paper">.*?</div>', html, re.S)
+        assert row, f
+        assert f'<figure id="{f}-calibrated">' in row[0], f
+    # K* in a caption stays K*, not the start of an italic run.
+    assert "K* doubles at 3 s" in html
+    assert "K<em>" not in html
+
+
+def test_markdown_report_keeps_plain_text_plain(output):
+    text = (output / "REPORT.md").read_text()
+    assert re.search(
+        r"^\d+ of 48 verdicts agree with the paper \(paper: \d+ of 24; calibrated: \d+ of 24\)\.$", text, re.M
+    )
+    assert "K\\* doubles at 3 s" in text  # escaped, so Markdown shows K* and keeps the caption italic
 
 
 def test_csv_files_are_byte_identical_across_runs(output, tmp_path, capsys):
-    assert main(["reproduce", "--out", str(tmp_path), "--params", "calibrated", "--no-reference-check"]) == 0
+    args = ["reproduce", "--out", str(tmp_path), "--params", "calibrated", "--no-reference-check", "--json"]
+    assert main(args) == 0
     lines = capsys.readouterr().out.splitlines()
     assert re.match(r"\[ 1/\d+\] Fig. 2a \(calibrated\)", lines[0])  # progress, one line per step
-    assert lines[-1].startswith("total time ")
+    record = json.loads("\n".join(lines[lines.index("{") :]))
+    check_json_verdicts(record["claims"], ("calibrated",))
     second = sorted(p.name for p in (tmp_path / "figures").glob("*.csv"))
     assert second
     for name in second:
@@ -105,3 +148,40 @@ def test_bad_reproduce_arguments(tmp_path, capsys):
         main(["reproduce", "--params", "fast", "--out", str(tmp_path)])
     assert exc.value.code == 2
     assert "--params: invalid choice: 'fast'" in capsys.readouterr().err
+
+
+def check_json_verdicts(claims, params):
+    """`reproduce --json`: every verdict with its numbers, consistent with its text and tolerance."""
+    assert len(claims) == len(STATED) + 5
+    assert len({c["id"] for c in claims}) == len(claims)
+    numeric = 0
+    for c in claims:
+        assert set(c["verdict"]) == set(params) == set(c["numbers"])
+        for p in params:
+            n, verdict = c["numbers"][p], c["verdict"][p]
+            assert verdict in ("agrees", "differs")
+            assert {"ours", "deviation"} <= set(n)
+            if c["paper_value"] is None:
+                assert c["tolerance"] is None
+                assert c["tolerance_kind"] is None
+                assert n["deviation"] is None
+                continue
+            numeric += 1
+            assert isinstance(n["ours"], int | float)
+            assert isinstance(c["tolerance"], int | float)
+            assert n["deviation"] == pytest.approx(n["ours"] - c["paper_value"], abs=1e-12)
+            if c["tolerance_kind"] == "relative":
+                within = abs(n["ours"] / c["paper_value"] - 1) <= c["tolerance"]
+            else:
+                assert c["tolerance_kind"] == "absolute"
+                within = abs(n["deviation"]) <= c["tolerance"]
+            assert within == (verdict == "agrees"), c["id"]
+        assert c["criterion"]
+    assert numeric == 8 * len(params)  # K_max, B_max, three a2, the jump, one muscle, the sum
+    by_id = {c["id"]: c for c in claims}
+    k_max = by_id["table-1-k-max-max-co-activation-low-velocity"]
+    assert (k_max["paper_value"], k_max["unit"], k_max["tolerance"]) == (35.0, "Nm/rad", 0.02)
+    low = by_id["table-3-a2-for-a1-0-low"]
+    assert low["paper_value"] == 0.21
+    assert low["tolerance_kind"] == "absolute"
+    assert all(round(low["numbers"][p]["ours"], 3) == 0.215 for p in params)

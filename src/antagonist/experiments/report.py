@@ -1,18 +1,27 @@
 """A small document model for the reproduction report, rendered as Markdown and as HTML.
 
-The report is built once as a list of blocks (headings, paragraphs, tables, figures) and
-written twice: ``REPORT.md`` links the figures, ``report.html`` embeds them (base64 PNG),
-so the HTML file is self-contained.
+The report is built once as a list of blocks (headings, Markdown paragraphs, tables, the
+verdict table, rows of figures) and written twice: ``REPORT.md`` links the figures,
+``report.html`` (:mod:`~antagonist.experiments.report_html`) embeds them as base64 PNG, so
+the HTML file is self-contained apart from the links to each figure's SVG and CSV.
+
+Text given to :meth:`Report.text` is Markdown; table cells and captions are plain text
+(their ``*`` are escaped, so ``K*`` stays ``K*``), except that `code` spans stay code.
 """
 
 from __future__ import annotations
 
-import base64
-import html
+import re
+from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 
-__all__ = ["Report"]
+from antagonist.experiments.claims import VERDICTS
+
+__all__ = ["Report", "md_escape", "summary_line", "verdict_counts"]
+
+AGREES = "agrees"
+assert AGREES in VERDICTS
 
 
 @dataclass
@@ -25,15 +34,23 @@ class Report:
     def heading(self, text: str, level: int = 2):
         self.blocks.append(("heading", level, text))
 
-    def text(self, text: str):
-        self.blocks.append(("text", text))
+    def text(self, markdown: str):
+        self.blocks.append(("text", markdown))
 
     def table(self, header: list[str], rows: list[list[str]]):
         self.blocks.append(("table", header, rows))
 
+    def claims(self, claims: list[dict], params: tuple[str, ...]):
+        """The verdict table: one row per claim, ours and the verdict for each parameter set."""
+        self.blocks.append(("claims", claims, tuple(params)))
+
     def figure(self, path: Path, caption: str):
-        """A figure: ``path`` is the PNG (an SVG of the same name sits beside it)."""
-        self.blocks.append(("figure", Path(path), caption))
+        """A figure: ``path`` is the PNG (an SVG and a CSV of the same name sit beside it)."""
+        self.figures([(path, caption)])
+
+    def figures(self, figures: list[tuple[Path, str]]):
+        """Figures to compare, side by side where the page is wide enough."""
+        self.blocks.append(("figures", [(Path(p), c) for p, c in figures]))
 
     def to_markdown(self, base: Path) -> str:
         out = [f"# {self.title}", ""]
@@ -44,58 +61,75 @@ class Report:
             elif kind == "text":
                 out += [block[1], ""]
             elif kind == "table":
-                header, rows = block[1], block[2]
-                out.append("| " + " | ".join(header) + " |")
-                out.append("|" + "---|" * len(header))
-                out += ["| " + " | ".join(_cell(c) for c in r) + " |" for r in rows]
-                out.append("")
-            elif kind == "figure":
-                rel = block[1].relative_to(base).as_posix()
-                out += [
-                    f"![{block[2]}]({rel})",
-                    "",
-                    f"*{block[2]}* ([SVG]({rel[:-4]}.svg), [data]({rel[:-4]}.csv))",
-                    "",
-                ]
+                out += [*_md_table(block[1], block[2]), ""]
+            elif kind == "claims":
+                out += [summary_line(block[1], block[2]), ""]
+                out += [*_md_table(*claims_table(block[1], block[2])), ""]
+            elif kind == "figures":
+                for path, caption in block[1]:
+                    rel = path.relative_to(base).as_posix()
+                    text = md_escape(caption)
+                    out += [f"![{text}]({rel})", "", f"*{text}* ([SVG]({rel[:-4]}.svg), [data]({rel[:-4]}.csv))", ""]
         return "\n".join(out).rstrip() + "\n"
 
-    def to_html(self) -> str:
-        body = [f"<h1>{html.escape(self.title)}</h1>"]
-        for block in self.blocks:
-            kind = block[0]
-            if kind == "heading":
-                body.append(f"<h{block[1]}>{html.escape(block[2])}</h{block[1]}>")
-            elif kind == "text":
-                body.append(f"<p>{_inline(block[1])}</p>")
-            elif kind == "table":
-                head = "".join(f"<th>{_inline(h)}</th>" for h in block[1])
-                rows = "".join("<tr>" + "".join(f"<td>{_inline(_cell(c))}</td>" for c in r) + "</tr>" for r in block[2])
-                body.append(f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
-            elif kind == "figure":
-                data = base64.b64encode(block[1].read_bytes()).decode("ascii")
-                body.append(
-                    f'<figure><img alt="{html.escape(block[2])}" src="data:image/png;base64,{data}">'
-                    f"<figcaption>{_inline(block[2])}</figcaption></figure>"
-                )
-        style = (
-            "body{font-family:sans-serif;max-width:1100px;margin:2em auto;line-height:1.45;color:#222}"
-            "table{border-collapse:collapse;margin:1em 0;font-size:0.9em}td,th{border:1px solid #bbb;"
-            "padding:3px 6px;vertical-align:top}th{background:#eee}img{max-width:100%}figure{margin:1.5em 0}"
-            "figcaption{font-style:italic;font-size:0.9em}code{background:#f4f4f4}"
-        )
-        return (
-            '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
-            f"<title>{html.escape(self.title)}</title><style>{style}</style></head><body>\n"
-            + "\n".join(body)
-            + "\n</body></html>\n"
-        )
+    def to_html(self, base: Path) -> str:
+        """The report as one HTML page; ``base`` is the folder it is written to."""
+        from antagonist.experiments.report_html import render
+
+        return render(self, base)
+
+
+def claims_table(claims: list[dict], params) -> tuple[list[str], list[list[str]]]:
+    """The verdict table's header and rows, as plain text."""
+    header = ["source", "quantity", "paper"]
+    for p in params:
+        header += [f"ours ({p})", f"verdict ({p})"]
+    header.append("reason")
+    rows = []
+    for c in claims:
+        r = [c["section"], c["quantity"], c["paper"]]
+        for p in params:
+            r += [c["ours"][p], c["verdict"][p]]
+        r.append(claim_reason(c, params))
+        rows.append(r)
+    return header, rows
+
+
+def claim_reason(claim: dict, params) -> str:
+    """The reason, once if every parameter set gives the same one."""
+    reasons = {claim["reason"][p] for p in params}
+    return "; ".join(f"{p}: {claim['reason'][p]}" for p in params) if len(reasons) > 1 else reasons.pop()
+
+
+def verdict_counts(claims: list[dict], params=None) -> Counter:
+    """How many verdicts of each kind (over ``params``, default all parameter sets)."""
+    return Counter(v for c in claims for p, v in c["verdict"].items() if params is None or p in params)
+
+
+def summary_line(claims: list[dict], params) -> str:
+    """E.g. "34 of 48 verdicts agree with the paper (paper: 16 of 24; calibrated: 18 of 24)."."""
+    total = verdict_counts(claims, params)
+    agree = AGREES
+    line = f"{total[agree]} of {sum(total.values())} verdicts agree with the paper"
+    if len(params) > 1:
+        parts = []
+        for p in params:
+            n = verdict_counts(claims, (p,))
+            parts.append(f"{p}: {n[agree]} of {sum(n.values())}")
+        line += " (" + "; ".join(parts) + ")"
+    return line + "."
+
+
+def md_escape(text: str) -> str:
+    """Plain text as Markdown: ``*`` and ``\\`` escaped outside `code` spans."""
+    parts = str(text).split("`")
+    return "`".join(p if i % 2 else re.sub(r"([\\*])", r"\\\1", p) for i, p in enumerate(parts))
 
 
 def _cell(value) -> str:
-    return str(value).replace("|", "\\|").replace("\n", " ")
+    return md_escape(str(value)).replace("|", "\\|").replace("\n", " ")
 
 
-def _inline(text: str) -> str:
-    """Escape text for HTML; `code` spans become <code>."""
-    parts = html.escape(text).replace("\\|", "|").split("`")
-    return "".join(f"<code>{p}</code>" if i % 2 else p for i, p in enumerate(parts))
+def _md_table(header: list[str], rows: list[list]) -> list[str]:
+    out = ["| " + " | ".join(_cell(h) for h in header) + " |", "|" + "---|" * len(header)]
+    return out + ["| " + " | ".join(_cell(c) for c in r) + " |" for r in rows]

@@ -16,6 +16,7 @@ the verdicts from :mod:`~antagonist.experiments.claims`, the drawing from :mod:`
 
 from __future__ import annotations
 
+import re
 import time as _time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -27,7 +28,7 @@ from antagonist._version import __version__
 from antagonist.experiments import paper_figures
 from antagonist.experiments.ambiguities import ambiguity_effects, ambiguity_notes
 from antagonist.experiments.claims import paper_claims
-from antagonist.experiments.report import Report
+from antagonist.experiments.report import Report, md_escape
 from antagonist.experiments.runs import FIG3_CASES, SHIPPED_GAINS, Runs, reference_engine_check
 from antagonist.model.presets import preset
 from antagonist.outputs import atomic_open, output_folder, write_text
@@ -41,7 +42,12 @@ PARAMETER_SETS = ("paper", "calibrated")
 
 @dataclass
 class ReproductionResult:
-    """What :func:`reproduce` wrote and found."""
+    """What :func:`reproduce` wrote and found.
+
+    ``claims`` holds one dict per number or claim of the paper, with its verdict for each
+    parameter set as text and as numbers (the paper's value, ours, the tolerance, the unit;
+    see :mod:`antagonist.experiments.claims`); ``reproduce --json`` prints them as they are.
+    """
 
     out: Path
     files: list[Path]
@@ -78,29 +84,18 @@ def _write_report(out: Path, run: Runs, claims, paper_figs, ambiguity_figs, wall
         "by it."
     )
     rep.heading("The paper's numbers beside ours")
-    header = ["source", "quantity", "paper"]
-    for p in run.params:
-        header += [f"ours ({p})", f"verdict ({p})"]
-    header.append("reason")
-    rows = []
-    for c in claims:
-        r = [c["section"], c["quantity"], c["paper"]]
-        for p in run.params:
-            r += [c["ours"][p], c["verdict"][p]]
-        reasons = {c["reason"][p] for p in run.params}
-        r.append("; ".join(f"{p}: {c['reason'][p]}" for p in run.params) if len(reasons) > 1 else reasons.pop())
-        rows.append(r)
-    rep.table(header, rows)
+    rep.claims(claims, run.params)
     if engine_check:
-        rep.text("Engines: " + engine_check)
+        rep.text("Engines: " + md_escape(engine_check))
     rep.heading("Figures")
-    for path, caption in paper_figs:
-        rep.figure(path, caption)
+    for title, figures in _experiments(paper_figs):
+        rep.heading(title, 3)
+        rep.figures(figures)
     rep.heading("Ambiguities and misprints: the choice made and its effect")
     by_stem = {stem: (caption, out / "figures" / f"{stem}.png") for stem, caption in ambiguity_figs}
     for title, paper, choice, stem in ambiguity_notes():
         rep.heading(title, 3)
-        rep.text(f"The paper: {paper} Our choice: {choice}")
+        rep.text(f"The paper: {md_escape(paper)} Our choice: {md_escape(choice)}")
         if stem is not None:
             caption, path = by_stem[stem]
             rep.figure(path, caption)
@@ -108,9 +103,27 @@ def _write_report(out: Path, run: Runs, claims, paper_figs, ambiguity_figs, wall
     rep.text(f"{wall:.1f} s on this machine; antagonist {__version__}.")
     md = out / "REPORT.md"
     html_path = out / "report.html"
-    for path, text in ((md, rep.to_markdown(out)), (html_path, rep.to_html())):
+    for path, text in ((md, rep.to_markdown(out)), (html_path, rep.to_html(out))):
         write_text(path, text)
     return [md, html_path]
+
+
+def _experiments(paper_figs: list[tuple[Path, str]]) -> list[tuple[str, list[tuple[Path, str]]]]:
+    """The paper's figures by experiment, each with its parameter sets side by side, in order.
+
+    ``fig8-paper-literal-gain.png`` and ``fig8-calibrated-literal-gain.png`` are one
+    experiment; its title comes from the caption without the parameter set:
+    "Fig. 8 (paper, gains 'paper'): compliance adaptation ..." gives
+    "Fig. 8, gains 'paper': compliance adaptation ...".
+    """
+    sets = "|".join(PARAMETER_SETS)
+    groups: dict[str, tuple[str, list]] = {}
+    for path, caption in paper_figs:
+        key = re.sub(rf"-({sets})(?=-|$)", "", path.stem)
+        m = re.match(rf"(.+?) \((?:{sets})(?:, ([^)]*))?\): (.+?)(?:;.*|\.)?$", caption)
+        title = (m[1] + (f", {m[2]}" if m[2] else "") + ": " + m[3]) if m else key
+        groups.setdefault(key, (title, []))[1].append((path, caption))
+    return list(groups.values())
 
 
 # ------------------------------------------------------------------------------- driver
