@@ -48,8 +48,12 @@ def _fmt(x, digits=3) -> str:
 
 
 def slug(text: str) -> str:
-    """Lower-case letters, digits, dots and hyphens: an id and an HTML anchor."""
-    return re.sub(r"[^a-z0-9.]+", "-", text.lower()).strip("-")
+    """Lower-case letters, digits, hyphens and the dots of numbers: an id and an HTML anchor.
+
+    >>> slug("Section 6.1: K* rises, Fig. 8")
+    'section-6.1-k-rises-fig-8'
+    """
+    return re.sub(r"(?:[^a-z0-9.]|(?<![0-9])\.|\.(?![0-9]))+", "-", text.lower()).strip("-")
 
 
 def _number(x):
