@@ -21,6 +21,8 @@ from __future__ import annotations
 import contextlib
 import os
 import secrets
+import shutil
+import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 from typing import IO
@@ -189,3 +191,17 @@ def output_folder(path: str | os.PathLike, key: str = "--out") -> Iterator[Path]
     except BaseException:
         _remove_empty(created)
         raise
+
+
+@contextlib.contextmanager
+def staged_files(folder: Path) -> Iterator[Path]:
+    """A hidden staging folder inside ``folder``: files written there are moved into
+    ``folder`` (each with ``os.replace``) when the block succeeds, and all removed if it
+    fails, so that a command's set of files appears whole or not at all."""
+    stage = Path(tempfile.mkdtemp(prefix=".staging-", dir=folder))
+    try:
+        yield stage
+        for item in sorted(stage.iterdir()):
+            os.replace(item, folder / item.name)
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)

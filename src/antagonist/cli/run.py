@@ -46,7 +46,7 @@ def command(args) -> int:
     from antagonist.engine.results import SUMMARY_UNITS
     from antagonist.engine.simulate import simulate
     from antagonist.model.presets import PRESETS
-    from antagonist.outputs import check_folder, output_folder
+    from antagonist.outputs import check_folder, output_folder, staged_files
     from antagonist.scenario.bundled import resolve_file
     from antagonist.scenario.core import load_scenario
 
@@ -62,15 +62,19 @@ def command(args) -> int:
     scenario = load_scenario(resolve_file(args.scenario, "scenario"), params=args.params, gains=args.gains)
     # The folder is made and checked writable before the run, and removed again if the
     # run fails before writing into it; each file is written atomically.
-    with output_folder(args.out) as out, stdout_to_stderr(args.json):
+    # The run's files are written into a staging folder beside them and moved into place
+    # only once all of them are complete, so a failure (a full disk, Ctrl-C) leaves the
+    # folder exactly as it was.
+    with output_folder(args.out) as out, stdout_to_stderr(args.json), staged_files(out) as stage:
         result = simulate(scenario)
-        written = [result.to_csv(out / f"{scenario.name}.csv"), result.write_metadata(out / f"{scenario.name}.json")]
+        staged = [result.to_csv(stage / f"{scenario.name}.csv"), result.write_metadata(stage / f"{scenario.name}.json")]
         if not args.no_figure:
             from antagonist.viz.plotting import plot_time_series, save_figure
 
             title = f"{scenario.name} ({scenario.params_label})"
             axes = plot_time_series(result, title=title)
-            written += save_figure(axes[0].figure, out / f"{scenario.name}.png")
+            staged += save_figure(axes[0].figure, stage / f"{scenario.name}.png")
+    written = [out / p.name for p in staged]
     summary = result.summary()
     if args.json:
         print_json(
