@@ -152,6 +152,12 @@ def sweep_from_dict(
     for key in data:
         if key not in {"sweep", "set", "axes"}:
             raise ValidationError(brief(key), "unknown key; expected one of: axes, set, sweep")
+    from antagonist.experiments.sweep.tasks import (  # tasks imports this module
+        base_or_set,
+        check_axis_paths,
+        check_windows,
+    )
+
     head = data.get("sweep")
     if not isinstance(head, dict):
         raise ValidationError("sweep", "is required: a table with base, metrics and options")
@@ -168,9 +174,7 @@ def sweep_from_dict(
     base_file = resolve_file(base_source, "scenario", folder)
     base = read_scenario_file(base_file)
     if isinstance(base, dict) and ("sweep" in base or "axes" in base):
-        raise ValidationError(
-            "sweep.base", f"{brief(repr(base_source))} is a sweep file, not a scenario file (the base is a scenario)"
-        )
+        raise ValidationError("sweep.base", f"{brief(repr(base_source))} is a sweep file, not a scenario file")
     changes = data.get("set", {})
     if not isinstance(changes, dict):
         raise ValidationError("set", f"must be a table of key paths, got {brief(repr(changes))}")
@@ -178,7 +182,7 @@ def sweep_from_dict(
         changes = flatten_keys(changes)
         base_scenario = scenario_from_dict(with_changes(base, changes))
     except ValidationError as err:
-        raise _base_or_set(err, base, changes, base_file) from None
+        raise base_or_set(err, base, changes, base_file) from None
 
     mode = head.get("mode", "grid")
     if mode not in ("grid", "zip"):
@@ -218,9 +222,9 @@ def sweep_from_dict(
     for i, axis in enumerate(axes):
         if axis.name in [m.name for m in metrics]:
             raise ValidationError(f"axes[{i}].name", f"{axis.name!r} is also a metric's name; names must differ")
-        _check_axis_paths(i, axis, base, changes)
+        check_axis_paths(i, axis, base, changes)
 
-    _check_windows(metrics, metrics_data, base_scenario.duration, axes)
+    check_windows(metrics, metrics_data, base_scenario.duration, axes)
 
     figure = head.get("figure")
     if figure is not None and (not isinstance(figure, str) or figure not in SWEEP_FIGURES):
@@ -230,34 +234,6 @@ def sweep_from_dict(
     if figure is not None:
         _check_figure_needs(SWEEP_FIGURES[figure], figure, mode, names, [m.name for m in metrics])
     return SweepSpec(name, description, base, base_source, tuple(axes), mode, metrics, chunk, seed, figure, changes)
-
-
-def _base_or_set(err: ValidationError, base: dict, changes: dict, base_file) -> ValidationError:
-    """The error of the base scenario with the ``[set]`` changes, blamed on the base file
-    when the base alone fails the same way (there may be no ``[set]`` table at all)."""
-    try:
-        scenario_from_dict(base)
-    except ValidationError as alone:
-        if not changes or alone.key == err.key:
-            return ValidationError(f"base ({Path(base_file).name}): {err.key}", err.message)
-    return ValidationError(f"set: {err.key}", err.message)
-
-
-def _check_windows(metrics, items: list, duration: float, axes):
-    """A window must overlap [0, duration] (the longest duration an axis gives): outside it
-    no sample falls in the window and the metric would be NaN at every point, silently."""
-    longest = duration
-    for axis in axes:
-        if "duration" in axis.paths:
-            longest = max([longest, *(v for v in axis.values if isinstance(v, float) and math.isfinite(v))])
-    for i, m in enumerate(metrics):
-        if m.window is None or (m.window[0] < longest and m.window[1] > 0.0):
-            continue
-        own = isinstance(items[i], dict) and "window" in items[i]
-        key = f"sweep.metrics[{i}].window ({m.name})" if own else f"sweep.window ({m.name})"
-        raise ValidationError(
-            key, f"must overlap [0, {longest:g}] s, the run's duration, got [{m.window[0]:g}, {m.window[1]:g}]"
-        )
 
 
 def _name(value, default: str) -> str:
@@ -390,18 +366,6 @@ def _generated(key, spec, kind, rng, room: int, too_many: str) -> np.ndarray:
     if not np.all(np.isfinite(values)):  # e.g. linspace(-1e308, 1e308): the step overflows
         raise ValidationError(key, f"gives values that are not finite (from {lo!r} to {hi!r})")
     return values
-
-
-def _check_axis_paths(i: int, axis: Axis, base: dict, changes: dict):
-    """A key path that no value can set is a malformed sweep; single bad values are point failures."""
-    first_error = None
-    for value in axis.values[: min(len(axis.values), 8)]:
-        try:
-            scenario_from_dict(with_changes(base, {**changes, **dict.fromkeys(axis.paths, value)}))
-            return
-        except ValidationError as err:
-            first_error = first_error or err
-    raise ValidationError(f"axes[{i}] ({axis.name})", str(first_error))
 
 
 def _metric(i: int, item, default_window, base_scenario) -> MetricSpec:
