@@ -134,7 +134,9 @@ def test_ctrl_c_on_the_command_line(tmp_path, capsys, monkeypatch):
 
     monkeypatch.setattr(antagonist.experiments.sweep, "run_sweep", interrupted)
     assert main(["sweep", str(write(tmp_path, SMALL.replace("{stiffness}", "[4.0]"))), "--out", str(tmp_path)]) == 130
-    assert "continue with --resume" in capsys.readouterr().err
+    # Interrupted before any task finished: nothing to resume, and the message says so
+    # (tests/test_hardening_sweeps.py checks the --resume advice after a finished task).
+    assert "no task had finished" in capsys.readouterr().err
 
 
 def _interrupted_run(spec, out):
