@@ -464,6 +464,7 @@ def test_full_disk_while_writing_the_csv(tmp_path, monkeypatch, capsys, simulate
 def test_full_disk_while_saving_the_figure_keeps_complete_files_only(tmp_path, monkeypatch, capsys, simulated):
     out = old_folder(tmp_path)
     old_png = (out / "fig3-low.png").read_bytes()
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
 
     def half_then_full_disk(self, fname, **_kwargs):
         Path(fname).write_bytes(b"\x89PNG\r\n\x1a\n partial")
@@ -474,7 +475,16 @@ def test_full_disk_while_saving_the_figure_keeps_complete_files_only(tmp_path, m
     assert code == 1
     assert_one_line(err, "No space left on device")
     assert (out / "fig3-low.png").read_bytes() == old_png  # the old figure, whole
-    assert complete(out / "fig3-low.csv")  # replaced by this run's, whole
+    # The run's files are moved into place together: the CSV and JSON it had finished are
+    # not left beside the earlier figure. The folder is exactly as it was.
+    assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before
+    assert sorted(p.name for p in out.iterdir()) == [
+        "REPORT.md",
+        "fig3-low.csv",
+        "fig3-low.json",
+        "fig3-low.png",
+        "figures",
+    ]
     assert no_part_files(out)
 
 
