@@ -283,7 +283,7 @@ def ambiguity_notes() -> list[tuple[str, str, str, str | None]]:
         (
             "The load mass of Table 3",
             f"M_L = {TABLE_3['load_mass']:g} kg, its role unstated.",
-            "A point mass at the tip: M_L l² in the inertia and its weight in τ_G (MODEL.md 5.1).",
+            "A point mass at the tip: M_L l² in the inertia and its weight in τ_G (docs/model.md).",
             "ambiguity-table3-load-mass",
         ),
         (

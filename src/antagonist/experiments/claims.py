@@ -148,7 +148,7 @@ def paper_claims(run: Runs) -> list[dict]:
         reason = (
             "V_max fitted to this value (the calibrated preset)"
             if p == "calibrated"
-            else f"{TABLE_1['B_max'] / b:.1f}× lower: the printed V_max = 150 m/s (MODEL.md 5.2)"
+            else f"{TABLE_1['B_max'] / b:.1f}× lower: the printed V_max = 150 m/s (docs/model.md)"
         )
         return (f"{b:.3g} Nms/rad at α = {at:.3f} rad", ok, reason, {"ours": b, "relative_deviation": rel, "alpha": at})
 
@@ -173,7 +173,7 @@ def paper_claims(run: Runs) -> list[dict]:
             return (
                 f"{eq.a2:.3f}",
                 eq.feasible and abs(d) <= 0.01,
-                f"{d:+.3f}: the paper rounds; needs the load mass's weight in τ_G (MODEL.md 5.1)",
+                f"{d:+.3f}: the paper rounds; needs the load mass's weight in τ_G (docs/model.md)",
                 {"ours": eq.a2, "a1": a1, "feasible": eq.feasible},
             )
 

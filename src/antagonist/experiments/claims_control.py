@@ -68,7 +68,7 @@ def add_controller_claims(add, run: Runs):
             return (
                 f"K*_S up to {k_s:.3g} Nm/rad",
                 k_s > 0.5,
-                ("visible rise of K* under the load" if k_s > 0.5 else "invisible: K*_S < 0.01 (MODEL.md 5.3)"),
+                ("visible rise of K* under the load" if k_s > 0.5 else "invisible: K*_S < 0.01 (docs/controller.md)"),
                 {"ours": k_s, "limit": 0.5},
             )
 
@@ -121,7 +121,7 @@ def add_controller_claims(add, run: Runs):
                 rises and back == k_cns(res, later),
                 f"rises in contact, K*_CNS = {k_cns(res, later):g} after"
                 if rises
-                else "no visible rise (MODEL.md 5.3)",
+                else "no visible rise (docs/controller.md)",
                 {"ours": k, "K_star_after": back, "K_cns_before": k_cns(res, start), "K_cns_after": k_cns(res, later)},
             )
 
