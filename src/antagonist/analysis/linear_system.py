@@ -26,19 +26,18 @@ left out, as in :func:`~antagonist.analysis.phase.scenario_phase_portrait`.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
-from antagonist._jit import kernel
 from antagonist.analysis.stability import joint_slopes
 from antagonist.engine.prepare import prepare
 from antagonist.engine.system import system_rhs
 from antagonist.errors import ValidationError
 from antagonist.inputs.loads import Obstacle, TipForce, TorqueStep, load_table, obstacle_contact_kernel
 from antagonist.inputs.schedule import ActivationSchedule
+from antagonist.model.activation_dynamics import activation_rate_slopes_kernel
 from antagonist.model.joint import net_torque
 from antagonist.validation import Bounds, check_activation, check_number
 
@@ -59,41 +58,6 @@ _SIDES = ("mean", "flexing", "extending")
 
 
 # ------------------------------------------------------------ activation dynamics slopes
-
-
-@kernel
-def activation_rate_slopes_kernel(u, a, ac):
-    """(∂ȧ/∂a, ∂ȧ/∂u) [1/s] of :func:`~antagonist.model.activation_dynamics.activation_rate_kernel`.
-
-    ``"first_order"``, ȧ = (u − a) g with g = u/τ_a + (1 − u)/τ_d:
-
-        ∂ȧ/∂a = −g,    ∂ȧ/∂u = g + (u − a) (1/τ_a − 1/τ_d);
-
-    at a steady state (a = u) ∂ȧ/∂a = −(u/τ_a + (1 − u)/τ_d), the mode −1/τ of the law.
-
-    ``"degroote2016"``, ȧ = R (u − a) with R = f/(τ_a s) + (1 − f) s/τ_d,
-    f = ½ tanh(b (u − a)) + ½, s = 0.5 + 1.5 a; with f' = ½ b (1 − tanh²(b (u − a))) and
-    D = 1/(τ_a s) − s/τ_d:
-
-        ∂R/∂u = f' D,    ∂R/∂a = −f' D − 1.5 f/(τ_a s²) + 1.5 (1 − f)/τ_d,
-        ∂ȧ/∂a = ∂R/∂a (u − a) − R,    ∂ȧ/∂u = ∂R/∂u (u − a) + R.
-
-    ``"none"``: (0, 0).
-    """
-    if ac.model == 1.0:
-        g = u / ac.tau_act + (1.0 - u) / ac.tau_deact
-        return -g, g + (u - a) * (1.0 / ac.tau_act - 1.0 / ac.tau_deact)
-    if ac.model == 2.0:
-        th = math.tanh(ac.smoothing * (u - a))
-        f = 0.5 * th + 0.5
-        df = 0.5 * ac.smoothing * (1.0 - th * th)
-        s = 0.5 + 1.5 * a
-        rate = f / (ac.tau_act * s) + (1.0 - f) * s / ac.tau_deact
-        d = 1.0 / (ac.tau_act * s) - s / ac.tau_deact
-        dr_du = df * d
-        dr_da = -df * d - 1.5 * f / (ac.tau_act * s * s) + 1.5 * (1.0 - f) / ac.tau_deact
-        return dr_da * (u - a) - rate, dr_du * (u - a) + rate
-    return 0.0, 0.0
 
 
 # ------------------------------------------------------------------- the autonomous system
