@@ -44,13 +44,13 @@ from antagonist.model.joint import joint_stiffness_kernel
 __all__ = [
     "CONTROLLER_SIGNALS",
     "MAX_SPEED",
+    "STATE_COUNT",
     "STATE_SIZE",
     "adaptation_kernel",
     "alpha_motor_neurons_kernel",
     "compliant_reference_kernel",
-    "controller_command",
-    "controller_sample",
     "controller_step_kernel",
+    "controller_update_kernel",
     "divergence_kernel",
     "divergence_message",
     "reciprocal_inhibition_kernel",
@@ -200,6 +200,8 @@ def _solved_pi(alpha, omega, a_alpha1, a_alpha2, k_star, integral, cc, pc):
 # activations sent last, and the number of samples taken.
 _INTEGRAL, _E_PREV, _WSUM, _RING_POS, _A1, _A2, _COUNT, _TAU_F = range(8)
 STATE_SIZE = 8
+#: Index of the sample counter in the controller state.
+STATE_COUNT = _COUNT
 
 #: Signals the controller records at each sample, in this order.
 CONTROLLER_SIGNALS = (
@@ -218,10 +220,27 @@ CONTROLLER_SIGNALS = (
 
 @loop_kernel
 def controller_step_kernel(t, alpha, omega, tau_load, pc, cc, position, stiffness, state, ring, out):
-    """One controller sample: updates ``state`` and ``ring`` in place, fills ``out``.
+    """One controller sample without delays: updates ``state`` and ``ring`` in place, fills ``out``.
 
     ``out`` receives the :data:`CONTROLLER_SIGNALS`; returns the activations (a1, a2) to
-    hold until the next sample.
+    hold until the next sample. :func:`controller_update_kernel` with every input measured now.
+    """
+    return controller_update_kernel(
+        t, alpha, omega, tau_load, alpha, omega, 0.0, 0.0, False, pc, cc, position, stiffness, state, ring, out
+    )
+
+
+@loop_kernel
+def controller_update_kernel(
+    t, alpha, omega, tau_load, alpha_k, omega_k, m1, m2, measured, pc, cc, position, stiffness, state, ring, out
+):
+    """One controller sample from its inputs as measured (each possibly delayed).
+
+    ``alpha``, ``omega``: what the spindle sees; ``tau_load``: the load torque (12), (17) see;
+    ``alpha_k``, ``omega_k``: the stiffness estimate's joint state; with ``measured``, K_comp
+    (9) is evaluated at the measured activations (m1, m2) and the PI is explicit; otherwise at
+    the command itself (the loop solved, or the previous command with ``algebraic_loop =
+    "delay"``). Updates ``state`` and ``ring``, fills ``out``; returns the command (a1, a2).
     """
     dt = cc.dt
     n = ring.shape[0]
@@ -245,10 +264,15 @@ def controller_step_kernel(t, alpha, omega, tau_load, pc, cc, position, stiffnes
     a_ms = spindle_kernel(error, rate, cc.c_p, cc.c_d)
     inhibition = reciprocal_inhibition_kernel(error)
     a_alpha1, a_alpha2 = alpha_motor_neurons_kernel(ref, a_ms, inhibition, cc.c_ff_alpha, cc.c_p_alpha)
-    if cc.solve_loop != 0.0:
-        a_k, integral, k_comp = _solved_pi(alpha, omega, a_alpha1, a_alpha2, k_star, state[_INTEGRAL], cc, pc)
+    if measured:
+        k_comp = joint_stiffness_kernel(alpha_k, omega_k, m1, m2, pc)
+        a_k, integral = stiffness_pi_kernel(
+            k_star - k_comp, state[_INTEGRAL], dt, cc.c_p_k, cc.c_i_k, a_alpha1, a_alpha2, cc.anti_windup
+        )
+    elif cc.solve_loop != 0.0:
+        a_k, integral, k_comp = _solved_pi(alpha_k, omega_k, a_alpha1, a_alpha2, k_star, state[_INTEGRAL], cc, pc)
     else:
-        k_comp = joint_stiffness_kernel(alpha, omega, state[_A1], state[_A2], pc)
+        k_comp = joint_stiffness_kernel(alpha_k, omega_k, state[_A1], state[_A2], pc)
         a_k, integral = stiffness_pi_kernel(
             k_star - k_comp, state[_INTEGRAL], dt, cc.c_p_k, cc.c_i_k, a_alpha1, a_alpha2, cc.anti_windup
         )
@@ -326,33 +350,3 @@ def divergence_message(code: int, t: float, alpha: float, omega: float, row, lim
     if code >= 3:
         what += " (activations live in [0, 1]): the loop is unstable"
     return f"the run diverged at t = {t:.4f} s: {what}; state alpha = {alpha:.6g} rad, omega = {omega:.6g} rad/s"
-
-
-def controller_command(drive, t_window, held):
-    """Between samples the controller's output is held (zero-order hold): constants over the interval."""
-    return held[0], 0.0, held[1], 0.0, 0.0, 0.0
-
-
-def controller_sample(drive, t, x, tau_load, pc, memory, row, held):
-    """One controller sample at state x (α = x[0], ω = x[1]) and measured load torque.
-
-    ``memory`` holds the controller state (:data:`STATE_SIZE` floats) then the adaptation
-    window's ring; ``row`` receives the :data:`CONTROLLER_SIGNALS`. Returns a
-    :func:`divergence_kernel` code.
-    """
-    a1, a2 = controller_step_kernel(
-        t,
-        x[0],
-        x[1],
-        tau_load,
-        pc,
-        drive.cc,
-        drive.position,
-        drive.stiffness,
-        memory[:STATE_SIZE],
-        memory[STATE_SIZE:],
-        row,
-    )
-    held[0] = a1
-    held[1] = a2
-    return divergence_kernel(x[0], x[1], row, drive.limit)

@@ -14,6 +14,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from antagonist.control.delays import HISTORY_ROW
 from antagonist.control.kernels import STATE_SIZE, reference_kernel
 from antagonist.errors import ValidationError
 from antagonist.inputs.drive import DriveSpec
@@ -28,6 +29,9 @@ __all__ = [
     "ControllerOptions",
     "ControllerSpec",
     "Reference",
+    "DELAY_OPTIONS",
+    "K_COMP_ACTIVATIONS",
+    "MAX_DELAY",
     "ReferencePiece",
     "gain_preset",
 ]
@@ -36,6 +40,28 @@ __all__ = [
 MAX_WINDOW = 1000.0
 _NON_NEGATIVE = Bounds(ge=0.0)
 _ANY = Bounds()
+#: The longest reflex-loop delay of each path [s].
+MAX_DELAY = 0.1
+_DELAY = Bounds(ge=0.0, le=MAX_DELAY)
+#: The delay options of :class:`ControllerOptions`, one per path.
+DELAY_OPTIONS = ("delay_spindle", "delay_load", "delay_stiffness", "delay_efferent")
+#: The choices of ``k_comp_activations``, in the order of ``ControllerConstants.k_comp_source``.
+K_COMP_ACTIVATIONS = ("command", "muscles", "delayed")
+
+
+def _check_whole_samples(key: str, delay: float, rate: float) -> None:
+    """Refuse a delay that is not a whole number of controller samples, naming the nearest valid ones."""
+    n = delay * rate
+    if abs(n - round(n)) <= 1e-9 * max(1.0, n):
+        return
+    period = 1.0 / rate
+    valid = [k * period for k in (math.floor(n), math.ceil(n)) if k * period <= MAX_DELAY * (1 + 1e-12)]
+    nearest = " and ".join(f"{v:.10g}" for v in valid)
+    raise ValidationError(
+        key,
+        f"must be a whole number of controller samples (1/{rate:g} Hz = {period * 1e3:.6g} ms), got {delay:.10g} s "
+        f"({n:.6g} samples); the nearest valid value{'s are' if len(valid) > 1 else ' is'} {nearest} s",
+    )
 
 
 @dataclass(frozen=True)
@@ -145,6 +171,59 @@ class ControllerOptions(Validated):
     activation_limit: float = param(
         1e3, doc="|a_alpha| or |a_K| beyond this stops the run as diverged", bounds=Bounds(gt=1.0)
     )
+    delay_spindle: float = param(
+        0.0,
+        unit="s",
+        doc="afferent delay of the spindle's measured α and ω: the error (13), its rate (14) and the "
+        "inhibition (15) see them this late; a whole number of controller samples",
+        source="beyond the paper (docs/controller.md)",
+        bounds=_DELAY,
+    )
+    delay_load: float = param(
+        0.0,
+        unit="s",
+        doc="afferent delay of the measured load torque τ_L: the offset (12) and the gate of (17) see it "
+        "this late; a whole number of controller samples",
+        source="beyond the paper (docs/controller.md)",
+        bounds=_DELAY,
+    )
+    delay_stiffness: float = param(
+        0.0,
+        unit="s",
+        doc="afferent delay of the stiffness estimate's inputs: the α and ω of K_comp (9) and, with "
+        "k_comp_activations = 'delayed', the muscles' activations; a whole number of controller samples",
+        source="beyond the paper (docs/controller.md)",
+        bounds=_DELAY,
+    )
+    delay_efferent: float = param(
+        0.0,
+        unit="s",
+        doc="efferent delay of the motor command: the muscles receive each sample's (a1, a2) this late; "
+        "a whole number of controller samples",
+        source="beyond the paper (docs/controller.md)",
+        bounds=_DELAY,
+    )
+    k_comp_activations: str = param(
+        "command",
+        doc="the activations the stiffness estimate K_comp (9) uses: 'command' (those the controller sends "
+        "now, as in the paper; the efferent delay stays outside the stiffness loop), 'muscles' (those the "
+        "muscles have now: the command delay_efferent ago, or the activation states) or 'delayed' (those "
+        "of 'muscles' delay_stiffness ago)",
+        choices=K_COMP_ACTIVATIONS,
+    )
+
+    def _check(self):
+        for name in DELAY_OPTIONS:
+            _check_whole_samples(f"ControllerOptions.{name}", getattr(self, name), self.sample_rate)
+
+    def delay_samples(self, name: str) -> int:
+        """A delay option (``delay_spindle``, ...) in controller samples."""
+        return round(getattr(self, name) * self.sample_rate)
+
+    @property
+    def max_delay_samples(self) -> int:
+        """The longest of the four delays, in controller samples."""
+        return max(self.delay_samples(name) for name in DELAY_OPTIONS)
 
 
 @dataclass(frozen=True)
@@ -230,6 +309,11 @@ class ControllerSpec(Validated, DriveSpec):
             anti_windup=1.0 if o.anti_windup else 0.0,
             solve_loop=1.0 if o.algebraic_loop == "solve" else 0.0,
             load_filter=1.0 if o.load_filter == 0.0 else 1.0 - math.exp(-1.0 / (o.sample_rate * o.load_filter)),
+            delay_spindle=float(o.delay_samples("delay_spindle")),
+            delay_load=float(o.delay_samples("delay_load")),
+            delay_stiffness=float(o.delay_samples("delay_stiffness")),
+            delay_efferent=float(o.delay_samples("delay_efferent")),
+            k_comp_source=float(K_COMP_ACTIVATIONS.index(o.k_comp_activations)),
         )
 
     @property
@@ -248,12 +332,18 @@ class ControllerSpec(Validated, DriveSpec):
             self.stiffness.table(),
             self.window_samples,
             self.options.activation_limit,
+            self.history_samples,
         )
 
     @property
+    def history_samples(self) -> int:
+        """Rows of the delay lines' ring: the longest delay in samples, plus the current sample."""
+        return 1 + self.options.max_delay_samples
+
+    @property
     def memory_size(self) -> int:
-        """Floats of controller memory: the state vector and the adaptation window's ring."""
-        return STATE_SIZE + self.window_samples
+        """Floats of controller memory: the state vector, the adaptation window's ring and the delay lines' ring."""
+        return STATE_SIZE + self.window_samples + self.history_samples * HISTORY_ROW
 
 
 class ControllerConstants(NamedTuple):
@@ -273,6 +363,11 @@ class ControllerConstants(NamedTuple):
     anti_windup: float
     solve_loop: float
     load_filter: float
+    delay_spindle: float  # the delays in controller samples
+    delay_load: float
+    delay_stiffness: float
+    delay_efferent: float
+    k_comp_source: float  # index into K_COMP_ACTIVATIONS
 
 
 class ControllerDrive(NamedTuple):
@@ -283,3 +378,4 @@ class ControllerDrive(NamedTuple):
     stiffness: np.ndarray
     window: int
     limit: float
+    history: int  # rows of the delay lines' ring (HISTORY_ROW floats each)
