@@ -178,7 +178,7 @@ def closed_loop_equilibrium(scenario, *, at: float | None = None) -> ClosedLoopE
 
     grid = np.linspace(pc.alpha_min, pc.alpha_max, 241)
     f = np.array([point(a)[-1] for a in grid])
-    roots = []
+    roots, relay = [], False
     for i in np.flatnonzero(np.sign(f[:-1]) * np.sign(f[1:]) <= 0.0):  # NaN (K* out of reach) compares false
         lo, hi, f_lo = grid[i], grid[i + 1], f[i]
         for _ in range(100):
@@ -191,13 +191,20 @@ def closed_loop_equilibrium(scenario, *, at: float | None = None) -> ClosedLoopE
             if hi - lo < 1e-14:
                 break
         alpha = 0.5 * (lo + hi)
-        if abs(point(alpha)[-1]) < 1e-6:  # a root, not the jump of (15) where e changes sign
+        if abs(point(alpha)[-1]) < 1e-6:
             roots.append(alpha)
+        else:  # the jump of (15) where e changes sign: the lever would chatter there, a relay
+            relay = True
     if not roots:
+        why = (
+            "the balance lies where e changes sign, on the switch of (15) (a relay, not a smooth equilibrium)"
+            if relay
+            else "K* out of reach, or the muscles cannot hold the lever"
+        )
         raise ValidationError(
             "controller",
             f"the closed loop has no equilibrium at rest in the working range with alpha* = {alpha_star:g} rad "
-            f"and K* = {k_star:g} Nm/rad (K* out of reach, or the muscles cannot hold the lever)",
+            f"and K* = {k_star:g} Nm/rad: {why}",
         )
     alpha = min(roots, key=lambda a: abs(a - alpha_star))
     error, a_alpha1, a_alpha2, a_k, u, acc = point(alpha)

@@ -4,14 +4,16 @@ The protocol: the closed loop at rest at its equilibrium (the references held at
 values at ``at``, the loads off but tip masses, α(0) = the equilibrium's α), a torque
 pulse at t = 1 s (0.01 Nm for 20 ms by default: small enough to stay in the linear
 range), a 10 s run. The response *stops decaying* when the peak |α − α_eq| over the last
-second is above half the peak over 4-5 s, or the run diverges. (α_eq, not the reference
+second is above half the peak over 4-5 s (and above rounding noise, :data:`NOISE`), or the
+run diverges. (α_eq, not the reference
 α*: the proportional position loop holds the lever a steady error away from α*.) An
 unstable loop settles on a limit cycle within seconds, so early and late peaks alone
 would not tell; a stable one has decayed by a factor ρ^(5 s / T) between the two windows.
 
-Note that the controller's PI integral starts at 0, not at its equilibrium value: the
-first tenths of a second are a transient of the co-activation, which decays like the
-pulse's response where the loop is stable.
+The stiffness PI starts in steady state (``integral_start = "steady"``): with α(0) at the
+equilibrium and the delay lines filled with the first sample, the loop starts exactly at
+rest, and the pulse is the only perturbation. (From a zero integral, the start is a
+co-activation transient large enough to leave the linear range at K*_CNS = 10 Nm/rad.)
 """
 
 from __future__ import annotations
@@ -31,6 +33,9 @@ __all__ = ["PulseResponse", "probe_scenario", "pulse_responses", "simulated_onse
 
 _EARLY, _LATE = (4.0, 5.0), (9.0, 10.0)  # the two windows [s]
 _DURATION, _PULSE_AT = 10.0, 1.0  # [s]
+#: Below this |α − α_eq| [rad] the response has died out: rounding noise (the equilibrium and
+#: the run agree to about 1e-14 rad), whose late/early ratio means nothing.
+NOISE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -46,7 +51,7 @@ class PulseResponse:
     ratio : float
         late_peak / early_peak [-] (inf if the run diverged).
     decays : bool
-        ratio <= 0.5 and the run finished.
+        The run finished, and ratio <= 0.5 or the late peak is below :data:`NOISE`.
     error : str
         Why the run stopped ("" if it finished).
     """
@@ -67,7 +72,10 @@ def probe_scenario(scenario, *, pulse: float = 0.01, pulse_duration: float = 0.0
     eq = closed_loop_equilibrium(scenario, at=at)
     resting = resting_scenario(scenario)
     spec = dataclasses.replace(
-        resting.activation, position=Reference.constant(eq.alpha_star), stiffness=Reference.constant(eq.k_star)
+        resting.activation,
+        position=Reference.constant(eq.alpha_star),
+        stiffness=Reference.constant(eq.k_star),
+        options=dataclasses.replace(resting.activation.options, integral_start="steady"),
     )
     pulses = TorquePulses(amplitude=pulse, duration=pulse_duration, starts=(_PULSE_AT,))
     initial = dataclasses.replace(resting.initial, alpha=eq.alpha, omega=0.0)
@@ -84,7 +92,7 @@ def _response(time, alpha, eq: ClosedLoopEquilibrium, delays: dict, error: str) 
     early = float(dev[(time >= _EARLY[0]) & (time <= _EARLY[1])].max())
     late = float(dev[(time >= _LATE[0]) & (time <= _LATE[1])].max())
     ratio = late / early if early > 0.0 else (0.0 if late == 0.0 else float("inf"))
-    return PulseResponse(delays, early, late, ratio, ratio <= 0.5, "")
+    return PulseResponse(delays, early, late, ratio, ratio <= 0.5 or late < NOISE, "")
 
 
 def pulse_responses(

@@ -26,9 +26,11 @@ from antagonist.analysis.closed_loop import closed_loop_equilibrium, controller_
 from antagonist.analysis.linear_system import linearize_system
 from antagonist.engine.prepare import prepare
 
-__all__ = ["DelayedLoop"]
+__all__ = ["DENSE_SIZE", "DelayedLoop"]
 
 _MEMORY = 4  # the controller's memory: PI integral, previous error, previous command (2)
+#: Up to this many states, :meth:`DelayedLoop.unstable_roots` counts M's eigenvalues directly.
+DENSE_SIZE = 120
 
 
 class DelayedLoop:
@@ -154,16 +156,26 @@ class DelayedLoop:
         return np.linalg.det(t)
 
     def unstable_roots(self, d: dict, source: str, *, max_refinements: int = 40) -> int:
-        """Eigenvalues of M on or outside the unit circle, by the argument principle (see the module docstring)."""
-        longest = max(d["spindle"], d["stiffness"], d["efferent"] + d["stiffness"])
-        degree = (self.n + _MEMORY + 2) * (longest + 1)
-        theta = np.linspace(0.0, 2.0 * np.pi, 16 * degree + 65)
+        """Eigenvalues of M on or outside the unit circle (see the module docstring).
+
+        Small systems (at most :data:`DENSE_SIZE` states) count M's eigenvalues; larger ones
+        use the argument principle on det T(e^(iθ)). The modes of a loop sampled fast
+        crowd near z = 1 (z = e^(sT) with |s| T << 1), so θ is sampled densely there
+        (θ = π sinh(12 v) / sinh(12), v uniform in [−1, 1]), and every step over which the
+        phase turns by more than 0.5 rad is halved until none does.
+        """
+        _, _, depth_y, depth_u, depth_a = self.wiring(d, source)
+        size = self.n + _MEMORY + 2 * (depth_y + depth_u + depth_a)
+        if size <= DENSE_SIZE:
+            return int(np.sum(np.abs(np.linalg.eigvals(self.matrix(d, source))) >= 1.0))
+        degree = (self.n + _MEMORY + 2) * (1 + max(depth_y, depth_u, depth_a))
+        v = np.linspace(-1.0, 1.0, max(4001, 32 * degree + 1))
+        theta = np.pi * np.sinh(12.0 * v) / np.sinh(12.0)
         f = self.characteristic(d, source, np.exp(1j * theta))
-        for _ in range(max_refinements):  # halve every step whose phase changes by more than 0.5 rad
+        for _ in range(max_refinements):
             if np.any(f == 0.0):
-                return max(1, self.n + _MEMORY)  # an eigenvalue on the circle: not asymptotically stable
-            jumps = np.abs(np.angle(f[1:] / f[:-1]))
-            coarse = np.flatnonzero(jumps > 0.5)
+                return 1  # an eigenvalue on the circle: not asymptotically stable
+            coarse = np.flatnonzero(np.abs(np.angle(f[1:] / f[:-1])) > 0.5)
             if not coarse.size:
                 break
             mid = 0.5 * (theta[coarse] + theta[coarse + 1])

@@ -58,6 +58,7 @@ __all__ = [
     "reference_rate_kernel",
     "renshaw_kernel",
     "solve_stiffness_loop_kernel",
+    "steady_integral_kernel",
     "spindle_kernel",
     "stiffness_pi_kernel",
 ]
@@ -196,6 +197,20 @@ def _solved_pi(alpha, omega, a_alpha1, a_alpha2, k_star, integral, cc, pc):
     return a_k, integral + e_k * cc.dt, k_comp
 
 
+@loop_kernel
+def steady_integral_kernel(alpha, omega, a_alpha1, a_alpha2, k_star, cc, pc):
+    """The PI integral at which K_comp = K* with the command it produces (e_K = 0): a_K = c_iK I.
+
+    K_comp = K* is solved as a_K = g (K* − K_comp) with a gain g so large that K_comp
+    matches K* to about 1e-12 of its scale (K* out of reach: the nearest end).
+    """
+    a_k = solve_stiffness_loop_kernel(alpha, omega, a_alpha1, a_alpha2, k_star, _STEADY_GAIN, 0.0, pc)
+    return a_k / cc.c_i_k
+
+
+_STEADY_GAIN = 1e12  # [1/(Nm/rad)]
+
+
 # Controller state vector: integral of e_K, previous e, window sum, ring position, the
 # activations sent last, and the number of samples taken.
 _INTEGRAL, _E_PREV, _WSUM, _RING_POS, _A1, _A2, _COUNT, _TAU_F = range(8)
@@ -264,6 +279,8 @@ def controller_update_kernel(
     a_ms = spindle_kernel(error, rate, cc.c_p, cc.c_d)
     inhibition = reciprocal_inhibition_kernel(error)
     a_alpha1, a_alpha2 = alpha_motor_neurons_kernel(ref, a_ms, inhibition, cc.c_ff_alpha, cc.c_p_alpha)
+    if (count == 0.0) & (cc.steady_start != 0.0) & (cc.c_i_k > 0.0):  # as if at rest before t = 0
+        state[_INTEGRAL] = steady_integral_kernel(alpha_k, omega_k, a_alpha1, a_alpha2, k_star, cc, pc)
     if measured:
         k_comp = joint_stiffness_kernel(alpha_k, omega_k, m1, m2, pc)
         a_k, integral = stiffness_pi_kernel(

@@ -203,6 +203,12 @@ class ControllerOptions(Validated):
         source="beyond the paper (docs/controller.md)",
         bounds=_DELAY,
     )
+    integral_start: str = param(
+        "zero",
+        doc="the stiffness PI's integral at t = 0: 'zero' (as in the paper) or 'steady' (set at the first "
+        "sample so that K_comp = K*: the loop as if it had rested in its first state before t = 0)",
+        choices=("zero", "steady"),
+    )
     k_comp_activations: str = param(
         "command",
         doc="the activations the stiffness estimate K_comp (9) uses: 'command' (those the controller sends "
@@ -314,6 +320,7 @@ class ControllerSpec(Validated, DriveSpec):
             delay_stiffness=float(o.delay_samples("delay_stiffness")),
             delay_efferent=float(o.delay_samples("delay_efferent")),
             k_comp_source=float(K_COMP_ACTIVATIONS.index(o.k_comp_activations)),
+            steady_start=1.0 if o.integral_start == "steady" else 0.0,
         )
 
     @property
@@ -368,6 +375,7 @@ class ControllerConstants(NamedTuple):
     delay_stiffness: float
     delay_efferent: float
     k_comp_source: float  # index into K_COMP_ACTIVATIONS
+    steady_start: float
 
 
 class ControllerDrive(NamedTuple):
