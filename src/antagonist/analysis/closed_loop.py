@@ -40,8 +40,14 @@ from antagonist.errors import ValidationError
 from antagonist.inputs.loads import LoadMass
 from antagonist.model.joint import angular_acceleration_kernel, joint_stiffness_kernel
 
-__all__ = ["CONTROLLER_INPUTS", "CONTROLLER_OUTPUTS", "ClosedLoopEquilibrium", "closed_loop_equilibrium",
-           "controller_jacobian", "resting_scenario"]
+__all__ = [
+    "CONTROLLER_INPUTS",
+    "CONTROLLER_OUTPUTS",
+    "ClosedLoopEquilibrium",
+    "closed_loop_equilibrium",
+    "controller_jacobian",
+    "resting_scenario",
+]
 
 #: The inputs of one controller update, in the columns of :func:`controller_jacobian`: the
 #: spindle's (α, ω), the stiffness estimate's (α, ω), the measured activations (m1, m2),
@@ -112,8 +118,9 @@ def _references(spec: ControllerSpec, at: float):
 
 def _motor_neurons(alpha, alpha_star, k_star, cc, pc):
     """(e, a_α1, a_α2) at rest at α: no load, so the reference is α* (bounded), and no rate."""
-    ref = compliant_reference_kernel(alpha_star, 0.0, k_star, cc.offset_sign, cc.bound_reference,
-                                     pc.alpha_min, pc.alpha_max)
+    ref = compliant_reference_kernel(
+        alpha_star, 0.0, k_star, cc.offset_sign, cc.bound_reference, pc.alpha_min, pc.alpha_max
+    )
     error = ref - alpha
     a_ms = spindle_kernel(error, 0.0, cc.c_p, cc.c_d)
     a1, a2 = alpha_motor_neurons_kernel(ref, a_ms, reciprocal_inhibition_kernel(error), cc.c_ff_alpha, cc.c_p_alpha)
@@ -235,8 +242,22 @@ def controller_update(spec: ControllerSpec, pc, t: float, inputs: np.ndarray, me
     state[STATE_COUNT] = 1.0
     ring, out = np.zeros(spec.window_samples), np.zeros(10)
     u1, u2 = controller_update_kernel(
-        t, inputs[0], inputs[1], 0.0, inputs[2], inputs[3], inputs[4], inputs[5], measured,
-        pc, cc, spec.position.table(), spec.stiffness.table(), state, ring, out,
+        t,
+        inputs[0],
+        inputs[1],
+        0.0,
+        inputs[2],
+        inputs[3],
+        inputs[4],
+        inputs[5],
+        measured,
+        pc,
+        cc,
+        spec.position.table(),
+        spec.stiffness.table(),
+        state,
+        ring,
+        out,
     )
     return np.array([u1, u2, state[_INTEGRAL], state[_E_PREV], state[_A1], state[_A2]])
 
@@ -254,6 +275,7 @@ def controller_jacobian(spec: ControllerSpec, pc, eq: ClosedLoopEquilibrium, t: 
     for j in range(x0.size):
         step = np.zeros(x0.size)
         step[j] = _STEP
-        jac[:, j] = (controller_update(spec, pc, t, x0 + step, measured)
-                     - controller_update(spec, pc, t, x0 - step, measured)) / (2.0 * _STEP)
+        jac[:, j] = (
+            controller_update(spec, pc, t, x0 + step, measured) - controller_update(spec, pc, t, x0 - step, measured)
+        ) / (2.0 * _STEP)
     return jac, base

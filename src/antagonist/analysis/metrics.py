@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from antagonist.analysis.delay_metrics import delay_prediction, pulse_response_ratio
 from antagonist.analysis.stability import linearize
 from antagonist.engine.results import limit_excursions, settling_time
 from antagonist.inputs.loads import constant_tip_force, load_onsets, total_load_mass
@@ -234,6 +235,43 @@ METRICS: dict[str, Metric] = dict(
             lambda sc: _linear(sc, "natural_frequency"),
             static=True,
             open_loop_only=True,
+        ),
+        _m(
+            "delay_spectral_radius",
+            "",
+            "spectral radius of the delayed sampled closed loop linearised at rest (loads off); < 1: stable",
+            (),
+            lambda sc: delay_prediction(sc, "spectral_radius"),
+            static=True,
+            closed_loop_only=True,
+        ),
+        _m(
+            "delay_growth_rate",
+            "1/s",
+            "growth rate ln(rho)/T of its dominant mode (negative: it decays)",
+            (),
+            lambda sc: delay_prediction(sc, "growth_rate"),
+            static=True,
+            closed_loop_only=True,
+        ),
+        _m(
+            "delay_mode_frequency",
+            "Hz",
+            "frequency of its dominant mode",
+            (),
+            lambda sc: delay_prediction(sc, "frequency"),
+            static=True,
+            closed_loop_only=True,
+        ),
+        _m(
+            "pulse_response_ratio",
+            "",
+            "its own 10 s run at rest from the equilibrium, loads off, a 0.01 Nm pulse of 20 ms at 1 s: peak "
+            "|α − α_eq| over 9-10 s over that over 4-5 s; above 0.5 the response does not decay",
+            (),
+            pulse_response_ratio,
+            static=True,
+            closed_loop_only=True,
         ),
         _m(
             "k_min_reachable",

@@ -27,8 +27,42 @@ import math
 
 from antagonist._jit import array_kernel
 from antagonist.control.kernels import STATE_COUNT, STATE_SIZE, controller_update_kernel, divergence_kernel
+from antagonist.errors import ValidationError
 
-__all__ = ["HISTORY_ROW", "controller_command", "controller_sample", "history_read_kernel", "history_write_kernel"]
+__all__ = [
+    "DELAY_OPTIONS",
+    "HISTORY_ROW",
+    "K_COMP_ACTIVATIONS",
+    "MAX_DELAY",
+    "check_whole_samples",
+    "controller_command",
+    "controller_sample",
+    "history_read_kernel",
+    "history_write_kernel",
+]
+
+#: The longest reflex-loop delay of each path [s].
+MAX_DELAY = 0.1
+#: The delay options of :class:`ControllerOptions`, one per path.
+DELAY_OPTIONS = ("delay_spindle", "delay_load", "delay_stiffness", "delay_efferent")
+#: The choices of ``k_comp_activations``, in the order of ``ControllerConstants.k_comp_source``.
+K_COMP_ACTIVATIONS = ("command", "muscles", "delayed")
+
+
+def check_whole_samples(key: str, delay: float, rate: float) -> None:
+    """Refuse a delay that is not a whole number of controller samples, naming the nearest valid ones."""
+    n = delay * rate
+    if abs(n - round(n)) <= 1e-9 * max(1.0, n):
+        return
+    period = 1.0 / rate
+    valid = [k * period for k in (math.floor(n), math.ceil(n)) if k * period <= MAX_DELAY * (1 + 1e-12)]
+    nearest = " and ".join(f"{v:.10g}" for v in valid)
+    raise ValidationError(
+        key,
+        f"must be a whole number of controller samples (1/{rate:g} Hz = {period * 1e3:.6g} ms), got {delay:.10g} s "
+        f"({n:.6g} samples); the nearest valid value{'s are' if len(valid) > 1 else ' is'} {nearest} s",
+    )
+
 
 #: Floats per row of the delay lines' ring: α, ω, τ_L, m1, m2, u1, u2.
 HISTORY_ROW = 7

@@ -58,8 +58,8 @@ __all__ = [
     "reference_rate_kernel",
     "renshaw_kernel",
     "solve_stiffness_loop_kernel",
-    "steady_integral_kernel",
     "spindle_kernel",
+    "steady_integral_kernel",
     "stiffness_pi_kernel",
 ]
 

@@ -14,7 +14,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from antagonist.control.delays import HISTORY_ROW
+from antagonist.control.delays import DELAY_OPTIONS, HISTORY_ROW, K_COMP_ACTIVATIONS, MAX_DELAY, check_whole_samples
 from antagonist.control.kernels import STATE_SIZE, reference_kernel
 from antagonist.errors import ValidationError
 from antagonist.inputs.drive import DriveSpec
@@ -29,9 +29,6 @@ __all__ = [
     "ControllerOptions",
     "ControllerSpec",
     "Reference",
-    "DELAY_OPTIONS",
-    "K_COMP_ACTIVATIONS",
-    "MAX_DELAY",
     "ReferencePiece",
     "gain_preset",
 ]
@@ -40,28 +37,7 @@ __all__ = [
 MAX_WINDOW = 1000.0
 _NON_NEGATIVE = Bounds(ge=0.0)
 _ANY = Bounds()
-#: The longest reflex-loop delay of each path [s].
-MAX_DELAY = 0.1
 _DELAY = Bounds(ge=0.0, le=MAX_DELAY)
-#: The delay options of :class:`ControllerOptions`, one per path.
-DELAY_OPTIONS = ("delay_spindle", "delay_load", "delay_stiffness", "delay_efferent")
-#: The choices of ``k_comp_activations``, in the order of ``ControllerConstants.k_comp_source``.
-K_COMP_ACTIVATIONS = ("command", "muscles", "delayed")
-
-
-def _check_whole_samples(key: str, delay: float, rate: float) -> None:
-    """Refuse a delay that is not a whole number of controller samples, naming the nearest valid ones."""
-    n = delay * rate
-    if abs(n - round(n)) <= 1e-9 * max(1.0, n):
-        return
-    period = 1.0 / rate
-    valid = [k * period for k in (math.floor(n), math.ceil(n)) if k * period <= MAX_DELAY * (1 + 1e-12)]
-    nearest = " and ".join(f"{v:.10g}" for v in valid)
-    raise ValidationError(
-        key,
-        f"must be a whole number of controller samples (1/{rate:g} Hz = {period * 1e3:.6g} ms), got {delay:.10g} s "
-        f"({n:.6g} samples); the nearest valid value{'s are' if len(valid) > 1 else ' is'} {nearest} s",
-    )
 
 
 @dataclass(frozen=True)
@@ -220,7 +196,7 @@ class ControllerOptions(Validated):
 
     def _check(self):
         for name in DELAY_OPTIONS:
-            _check_whole_samples(f"ControllerOptions.{name}", getattr(self, name), self.sample_rate)
+            check_whole_samples(f"ControllerOptions.{name}", getattr(self, name), self.sample_rate)
 
     def delay_samples(self, name: str) -> int:
         """A delay option (``delay_spindle``, ...) in controller samples."""

@@ -15,6 +15,7 @@ from typing import NamedTuple
 import numpy as np
 
 from antagonist._version import __version__
+from antagonist.viz.delay_figures import delay_stability_map
 from antagonist.viz.plotting import ALPHA_LABEL, K_LABEL, add_caption, pyplot
 
 __all__ = ["SWEEP_FIGURES", "SweepFigure", "plot_sweep"]
@@ -190,5 +191,8 @@ SWEEP_FIGURES = {
     ),
     "stiffness-range": SweepFigure(
         stiffness_range, ("alpha_star", "load_force"), ("k_min_reachable", "k_max_reachable")
+    ),
+    "delay-stability": SweepFigure(
+        delay_stability_map, ("stiffness", "delay", "k_comp"), ("delay_spectral_radius", "pulse_response_ratio")
     ),
 }
