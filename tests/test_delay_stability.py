@@ -1,6 +1,8 @@
 """The delayed sampled closed loop's linearisation (analysis.delay_stability) against simulation."""
 
+import itertools
 import json
+import tomllib
 
 import numpy as np
 import pytest
@@ -36,7 +38,8 @@ def test_the_equilibrium_is_where_a_long_run_comes_to_rest(probe):
     assert res.alpha[-1] == pytest.approx(eq.alpha, abs=1e-9)
     assert res.a_k[-1] == pytest.approx(eq.a_k, abs=1e-8)
     # Gravity holds the lever below the reference by the proportional loop's steady error.
-    assert eq.error == pytest.approx(-0.3 - eq.alpha) and 0.02 < eq.error < 0.03
+    assert eq.error == pytest.approx(-0.3 - eq.alpha)
+    assert 0.02 < eq.error < 0.03
 
 
 def test_no_equilibrium_is_refused_with_the_reason():
@@ -77,15 +80,16 @@ def test_the_dominant_mode_is_the_simulated_one(probe):
     """Just past the critical delay the loop grows at the predicted rate and frequency."""
     scenario = with_delays(probe, dict.fromkeys(EVERY, 0.0125))
     pred = delay_stability(scenario)
-    assert not pred.stable and pred.growth_rate == pytest.approx(0.377, abs=0.005)
+    assert not pred.stable
+    assert pred.growth_rate == pytest.approx(0.377, abs=0.005)
     # A 1e-4 Nm pulse keeps the response at about 1e-5 rad for the first eight periods:
-    # with 1e-2 Nm (1e-3 rad) the growth is 12 % faster already, the model's curvature.
+    # with 1e-2 Nm (2e-3 rad) the growth is 21 % faster already, the model's curvature.
     plan, eq = probe_scenario(scenario, pulse=1e-4)
     res = ag.simulate(plan.replace(output=ag.OutputOptions(sample_rate=2000.0)))
     dev, t = res.alpha - eq.alpha, res.time
     up = np.flatnonzero((dev[:-1] < 0) & (dev[1:] >= 0) & (t[:-1] > 1.1))[:9]  # upward zero crossings
     crossing = t[up] - dev[up] * (t[up + 1] - t[up]) / (dev[up + 1] - dev[up])
-    peaks = [dev[a:b].max() for a, b in zip(up[:-1], up[1:], strict=True)]
+    peaks = [dev[a:b].max() for a, b in itertools.pairwise(up)]
     assert 8 / (crossing[8] - crossing[0]) == pytest.approx(pred.frequency, rel=0.002)
     growth = np.log(peaks[-1] / peaks[0]) / (crossing[7] - crossing[0])
     assert growth == pytest.approx(pred.growth_rate, rel=0.03)
@@ -94,14 +98,15 @@ def test_the_dominant_mode_is_the_simulated_one(probe):
 def test_the_margin_agrees_with_the_simulated_onset_within_a_sample(probe):
     margin = delay_margin(probe, ["efferent"])
     assert (margin.margin, margin.critical) == pytest.approx((0.024, 0.0245))
-    assert margin.at_margin.stable and not margin.at_critical.stable
+    assert margin.at_margin.stable
+    assert not margin.at_critical.stable
     assert margin.critical_frequency == pytest.approx(margin.at_critical.frequency)
     period = margin.sample_period
-    early, late = pulse_responses(
-        probe, [{"efferent": margin.margin - period}, {"efferent": margin.critical + period}]
-    )
-    assert early.decays and early.ratio < 0.5
-    assert not late.decays and late.ratio > 0.5
+    early, late = pulse_responses(probe, [{"efferent": margin.margin - period}, {"efferent": margin.critical + period}])
+    assert early.decays
+    assert early.ratio < 0.5
+    assert not late.decays
+    assert late.ratio > 0.5
 
 
 def test_which_activations_k_comp_uses_decides_which_delay_is_dangerous(probe):
@@ -112,7 +117,8 @@ def test_which_activations_k_comp_uses_decides_which_delay_is_dangerous(probe):
     assert delayed.critical_frequency > 5 * command.critical_frequency
     # The stiffness estimate's own afferent delay is harmless with the command's activations.
     afferent = delay_margin(probe, ["stiffness"], k_comp_activations="command", max_delay=0.03)
-    assert np.isnan(afferent.critical) and afferent.margin == pytest.approx(0.03)
+    assert np.isnan(afferent.critical)
+    assert afferent.margin == pytest.approx(0.03)
 
 
 def test_margin_arguments_are_checked(probe):
@@ -134,8 +140,10 @@ def test_the_cli_reports_the_prediction(capsys):
     code, out, _ = cli(capsys, "stability", "delay-probe", "--delay", "0.0125", "--json")
     assert code == 0
     record = json.loads(out)
-    assert record["stable"] is False and record["spectral_radius"] > 1.0
-    assert record["delay_efferent"] == 0.0125 and record["units"]["frequency"] == "Hz"
+    assert record["stable"] is False
+    assert record["spectral_radius"] > 1.0
+    assert record["delay_efferent"] == 0.0125
+    assert record["units"]["frequency"] == "Hz"
     code, _, err = cli(capsys, "stability", "delay-probe", "--delay", "0.0123")
     assert code == 2
     assert err.strip().splitlines() == [
@@ -143,4 +151,42 @@ def test_the_cli_reports_the_prediction(capsys):
         "got 0.0123 s (24.6 samples); the nearest valid values are 0.012 and 0.0125 s"
     ]
     code, _, err = cli(capsys, "stability", "fig3-high")
-    assert code == 2 and "has no [controller]" in err
+    assert code == 2
+    assert "has no [controller]" in err
+
+
+def test_the_map_sweep_puts_prediction_and_pulse_test_side_by_side(tmp_path):
+    from antagonist.experiments.sweep import run_sweep, sweep_from_dict
+    from antagonist.scenario.bundled import bundled_sweep
+
+    data = tomllib.loads(bundled_sweep("delay-stability").read_text(encoding="utf-8"))
+    data["axes"][0]["values"] = [3.0]
+    data["axes"][1] = {**data["axes"][1], "range": {"start": 0.012, "stop": 0.013, "num": 3}}
+    spec = sweep_from_dict(data, bundled_sweep("delay-stability").parent)
+    outcome = run_sweep(spec, tmp_path, workers=1, progress=False)
+    assert sorted(p.name for p in outcome.files) == [
+        "delay-stability.csv",
+        "delay-stability.nc",
+        "delay-stability.png",
+    ]
+    command = outcome.dataset.sel(stiffness=3.0, k_comp="command")
+    # Every path 12, 12.5, 13 ms: stable, then unstable from the critical 12.5 ms, in both verdicts.
+    assert (command["delay_spectral_radius"].values >= 1.0).tolist() == [False, True, True]
+    assert (command["pulse_response_ratio"].values > 0.5).tolist() == [False, True, True]
+    probe = ag.load_scenario(ag.bundled_scenario("delay-probe"))
+    direct = delay_stability(with_delays(probe, dict.fromkeys(EVERY, 0.013)))
+    assert command["delay_spectral_radius"].values[-1] == pytest.approx(direct.spectral_radius, rel=1e-12)
+
+
+def test_the_report_measurement_of_one_operating_point(tmp_path):
+    from antagonist.experiments.delays import AGREEMENT_POINTS, delay_agreement
+
+    fig7 = next(p for p in AGREEMENT_POINTS if p[1] == "fig7")
+    result = delay_agreement(tmp_path, points=(fig7,))
+    (row,) = result["points"]
+    assert row["predicted_critical_ms"] == pytest.approx(15.0)
+    assert row["simulated_onset_ms"] == pytest.approx(15.0)
+    assert row["large_pulse_onset_ms"] < row["predicted_critical_ms"]  # the switches of (15) and saturations
+    assert result["max_difference_samples"] <= 1
+    header = (tmp_path / "delay-agreement.csv").read_text(encoding="utf-8").splitlines()[0]
+    assert header.startswith("point,alpha_star,k_star_cns,")

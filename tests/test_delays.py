@@ -107,9 +107,7 @@ def test_with_activation_states_the_muscles_activations_are_measured(inputs):
     expected = ag.joint_stiffness(ag.preset("calibrated"), alpha[1:], omega[1:], acts[1:, 0], acts[1:, 1])
     np.testing.assert_allclose(rows[1:, SIGNAL["k_comp"]], expected, rtol=1e-12)
     rows, _ = _drive(_spec(k_comp_activations="delayed", delay_stiffness=2 / RATE), alpha, omega, tau, acts=acts)
-    expected = ag.joint_stiffness(
-        ag.preset("calibrated"), _shifted(alpha, 2), _shifted(omega, 2), *_shifted(acts, 2).T
-    )
+    expected = ag.joint_stiffness(ag.preset("calibrated"), _shifted(alpha, 2), _shifted(omega, 2), *_shifted(acts, 2).T)
     np.testing.assert_allclose(rows[1:, SIGNAL["k_comp"]], expected[1:], rtol=1e-12)
 
 
@@ -150,7 +148,7 @@ def test_a_scenario_file_names_the_key_of_a_bad_delay():
     with pytest.raises(ag.ValidationError, match=r"^controller.delay_efferent: must be a whole number .* 0.0255 s"):
         scenario_from_dict(with_changes(base, {"controller.delay_efferent": 0.02525}))
     # A valid delay at 2 kHz becomes invalid when the rate is halved.
-    with pytest.raises(ag.ValidationError, match=r"controller.delay_load: .*nearest valid values are 0.012 and 0.013 s"):
+    with pytest.raises(ag.ValidationError, match=r"controller.delay_load: .*valid values are 0.012 and 0.013 s"):
         scenario_from_dict(with_changes(base, {"controller.delay_load": 0.0125, "controller.sample_rate": 1000.0}))
 
 

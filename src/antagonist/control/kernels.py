@@ -30,8 +30,10 @@ Each block is a compiled kernel of its own, testable alone, and
 
 Between samples the activations are held (zero-order hold) while the plant is integrated:
 the closed loop is a sampled-data system, 1 kHz by default. At t = 0 every controller
-state is zero: the integrators, the window (which then fills from empty), and the
-previous activations.
+state is zero: the integrators (unless ``integral_start = "steady"``), the window (which
+then fills from empty), and the previous activations. :func:`controller_update_kernel`
+takes each input as measured, so that the reflex-loop delays of
+:mod:`antagonist.control.delays` can feed it delayed ones.
 """
 
 from __future__ import annotations

@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from antagonist.analysis.delay_check import simulated_onset
-from antagonist.analysis.delay_stability import delay_margin, delay_stability, with_delays
+from antagonist.analysis.delay_stability import delay_margin, delay_stability
 from antagonist.control.controller import Reference
 from antagonist.engine.simulate import simulate
 from antagonist.errors import ValidationError
@@ -118,7 +118,7 @@ def delay_agreement(out, *, points=AGREEMENT_POINTS, large_pulse: float = 1.0) -
                 "mode_frequency_hz": margin.critical_frequency,
                 "simulated_onset_ms": _ms(small),
                 "large_pulse_onset_ms": _ms(large),
-                "difference_samples": int(round((margin.critical - small) / period)),
+                "difference_samples": round((margin.critical - small) / period),
             }
         )
     path = _write_rows(out / "delay-agreement.csv", rows)
@@ -203,7 +203,12 @@ def _tail_ptp(res) -> float:
     return float(np.ptp(res.alpha[res.time >= res.time[-1] - 1.0]))
 
 
-def fig8_delay(out, *, linear_grid=np.arange(3.0, 16.01, 0.5), simulated_grid=np.arange(3.0, 17.0)) -> dict:
+#: The K*_CNS [Nm/rad] :func:`fig8_delay` tries: linearised, and simulated.
+LINEAR_GRID = tuple(np.arange(3.0, 16.01, 0.5))
+SIMULATED_GRID = tuple(np.arange(3.0, 17.0))
+
+
+def fig8_delay(out, *, linear_grid=LINEAR_GRID, simulated_grid=SIMULATED_GRID) -> dict:
     """Fig. 8 with a 25 ms reflex delay (12.5 ms on every path): stable or not, and the K*_CNS it needs.
 
     Two answers to "needs": the smallest K*_CNS on ``linear_grid`` from which the loop

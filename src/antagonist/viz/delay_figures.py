@@ -24,7 +24,7 @@ def delay_stability_map(ds, spec):
     plt = pyplot()
     choices = [str(v) for v in ds["k_comp"].values]
     fig, axes = plt.subplots(
-        1, len(choices), sharey=True, figsize=(4.2 * len(choices) + 0.6, 4.8), constrained_layout=True, squeeze=False
+        1, len(choices), sharey=True, figsize=(4.2 * len(choices) + 2.6, 4.8), constrained_layout=True, squeeze=False
     )
     k = ds["stiffness"].values
     delay_ms = ds["delay"].values * 1e3
@@ -35,7 +35,7 @@ def delay_stability_map(ds, spec):
         ratio = sel["pulse_response_ratio"].transpose("delay", "stiffness").values
         unstable = np.where(np.isfinite(rho), (rho >= 1.0).astype(float), np.nan)
         ax.pcolormesh(k, delay_ms, unstable, shading="nearest", cmap=shade, vmin=0.0, vmax=1.0)
-        if np.nanmin(rho) < 1.0 < np.nanmax(rho):
+        if min(rho.shape) >= 2 and np.nanmin(rho) < 1.0 < np.nanmax(rho):  # a contour needs a 2 x 2 grid
             ax.contour(k, delay_ms, rho, levels=[1.0], colors="tab:red", linewidths=1.2)
         kk, dd = np.meshgrid(k, delay_ms)
         grows = ratio > 0.5
@@ -44,6 +44,7 @@ def delay_stability_map(ds, spec):
         ax.plot(kk[grows], dd[grows], "x", ms=5, color="black", mew=1.2, ls="none")
         ax.set_title(f"K_comp from the activations: '{choice}'", fontsize=9)
         ax.set_xlabel("K*_CNS [Nm/rad]")
+        ax.set_xlim(k.min() - 0.5, k.max() + 0.5)
         ax.grid(alpha=0.25)
     axes[0, 0].set_ylabel("delay on every path [ms]\n(afferent + efferent: twice as long)")
     handles = [
@@ -52,7 +53,7 @@ def delay_stability_map(ds, spec):
         plt.Line2D([], [], marker="x", color="black", ls="none", label="simulated: does not decay"),
         plt.Line2D([], [], marker="o", ms=3, color="tab:blue", ls="none", label="simulated: decays"),
     ]
-    axes[0, -1].legend(handles=handles, fontsize=7, loc="upper right", framealpha=0.9)
+    fig.legend(handles=handles, fontsize=7, loc="outside right upper")
     fig.suptitle("Delay stability map: linear prediction and simulated pulse response", fontsize=10)
     add_caption(
         fig,
