@@ -164,11 +164,7 @@ def test_the_map_sweep_puts_prediction_and_pulse_test_side_by_side(tmp_path):
     data["axes"][1] = {**data["axes"][1], "range": {"start": 0.012, "stop": 0.013, "num": 3}}
     spec = sweep_from_dict(data, bundled_sweep("delay-stability").parent)
     outcome = run_sweep(spec, tmp_path, workers=1, progress=False)
-    assert sorted(p.name for p in outcome.files) == [
-        "delay-stability.csv",
-        "delay-stability.nc",
-        "delay-stability.png",
-    ]
+    assert sorted(p.name for p in outcome.files) == ["delay-stability.csv", "delay-stability.nc", "delay-stability.png"]
     command = outcome.dataset.sel(stiffness=3.0, k_comp="command")
     # Every path 12, 12.5, 13 ms: stable, then unstable from the critical 12.5 ms, in both verdicts.
     assert (command["delay_spectral_radius"].values >= 1.0).tolist() == [False, True, True]
