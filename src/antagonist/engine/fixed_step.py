@@ -23,13 +23,21 @@ import numpy as np
 
 from antagonist._jit import array_kernel, loop_kernel
 from antagonist.engine.drives import drive_command, drive_sample
-from antagonist.engine.system import MOTION, events_kernel, system_rhs_kernel, system_start_kernel
+from antagonist.engine.system import (
+    MOTION,
+    activation_states_kernel,
+    events_kernel,
+    system_rates_kernel,
+    system_start_kernel,
+)
 from antagonist.inputs.loads import external_torque_kernel
 
 __all__ = [
     "STATE_OUT_OF_BOUNDS",
     "fail_size",
-    "hybrid_step_kernel",
+    "active_loads_kernel",
+    "interval_steps_kernel",
+    "rk4_kernel",
     "rk4_step_kernel",
     "run_fixed_step_kernel",
     "sample_drive_kernel",
@@ -68,93 +76,141 @@ def step_grid(samples: np.ndarray, switches: np.ndarray, dt: float):
     return grid, substeps, record
 
 
-# Classical RK4 as a loop over its stages, so that the right-hand side is compiled (inlined)
-# once per step function rather than four times.
-_NODES = (0.0, 0.5, 0.5, 1.0)
-_WEIGHTS = (1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0)
-#: Rows of the scratch array ``work`` of the step kernels: the stage derivative, the
-#: weighted sum of derivatives, the stage state.
-WORK_ROWS = 3
+# Classical RK4, its stages unrolled on scalars: (α, ω) and the activation states
+# (s1, s2: unused, rate 0, without activation dynamics) stay in registers, and the
+# right-hand side (system_rates_kernel) is compiled into the step. The operations and
+# their order are those of the textbook loop over stages (acc = 0 + k1/6 + k2/3 + k3/3 +
+# k4/6; stage states x + (c h) k), so results do not depend on how the step is written.
+_W1, _W2 = 1.0 / 6.0, 1.0 / 3.0
 
 
 @array_kernel
-def rk4_step_kernel(t, h, t_window, x, out, command, sc, loads, contacts, work):
-    """One classical Runge-Kutta step from x at t over h, the contacts held; the result into ``out``.
+def rk4_kernel(t, h, t_window, y0, y1, y2, y3, command, sc, loads, contacts):
+    """One classical Runge-Kutta step of the system's rates from (α, ω, s1, s2) at t over h.
 
-    ``out`` may be ``x`` itself. ``work`` is scratch of shape (WORK_ROWS, len(x)).
+    The contacts are held as ``contacts`` says (-1: they follow the state). Returns the
+    four new values.
     """
-    n = x.shape[0]
-    for j in range(n):
-        work[1, j] = 0.0
-        work[2, j] = x[j]
-    for stage in range(4):
-        system_rhs_kernel(t + _NODES[stage] * h, t_window, work[2], command, sc, loads, contacts, work[0])
-        for j in range(n):
-            work[1, j] += _WEIGHTS[stage] * work[0, j]
-        if stage < 3:
-            for j in range(n):
-                work[2, j] = x[j] + _NODES[stage + 1] * h * work[0, j]
-    for j in range(n):
-        out[j] = x[j] + h * work[1, j]
+    half = 0.5 * h
+    k0, k1, k2, k3 = system_rates_kernel(t, t_window, y0, y1, y2, y3, command, sc, loads, contacts)
+    a0, a1, a2, a3 = 0.0 + _W1 * k0, 0.0 + _W1 * k1, 0.0 + _W1 * k2, 0.0 + _W1 * k3
+    th = t + half
+    k0, k1, k2, k3 = system_rates_kernel(
+        th, t_window, y0 + half * k0, y1 + half * k1, y2 + half * k2, y3 + half * k3, command, sc, loads, contacts
+    )
+    a0, a1, a2, a3 = a0 + _W2 * k0, a1 + _W2 * k1, a2 + _W2 * k2, a3 + _W2 * k3
+    k0, k1, k2, k3 = system_rates_kernel(
+        th, t_window, y0 + half * k0, y1 + half * k1, y2 + half * k2, y3 + half * k3, command, sc, loads, contacts
+    )
+    a0, a1, a2, a3 = a0 + _W2 * k0, a1 + _W2 * k1, a2 + _W2 * k2, a3 + _W2 * k3
+    full = 1.0 * h
+    k0, k1, k2, k3 = system_rates_kernel(
+        t + full, t_window, y0 + full * k0, y1 + full * k1, y2 + full * k2, y3 + full * k3, command, sc, loads, contacts
+    )
+    a0, a1, a2, a3 = a0 + _W1 * k0, a1 + _W1 * k1, a2 + _W1 * k2, a3 + _W1 * k3
+    return y0 + h * a0, y1 + h * a1, y2 + h * a2, y3 + h * a3
+
+
+@array_kernel
+def rk4_step_kernel(t, h, t_window, x, out, command, sc, loads, contacts):
+    """:func:`rk4_kernel` on a state vector: the step from x into ``out`` (which may be ``x``)."""
+    s1, s2 = activation_states_kernel(x, sc)
+    y0, y1, y2, y3 = rk4_kernel(t, h, t_window, x[0], x[1], s1, s2, command, sc, loads, contacts)
+    store_states_kernel(out, y0, y1, y2, y3, sc)
+
+
+@array_kernel
+def store_states_kernel(x, y0, y1, y2, y3, sc):
+    """Write (α, ω, s1, s2) into the state vector (s1, s2 only with activation dynamics)."""
+    x[0] = y0
+    x[1] = y1
+    i = sc.activation_at
+    if i >= 0:
+        x[i] = y2
+        x[i + 1] = y3
 
 
 _LOCATE_ITERATIONS = 40  # bisection halvings: a 1 ms step is resolved to ~1e-15 s
 _MAX_EVENTS_PER_STEP = 8
 
 
-@array_kernel
-def hybrid_step_kernel(t, h, t_window, x, command, sc, loads, word, work, trial):
-    """An RK4 step of size h (x updated in place) that stops wherever the right-hand side is not smooth.
+@loop_kernel
+def step_through_events_kernel(t, h, t_window, x, command, sc, loads, word):
+    """The rare path of a step: one over which the event word changes (x updated in place).
 
     Those instants are where a contact (joint stop, obstacle) switches on or off, a jump
     with a damped contact, and where the lever reverses (F_V's slope jumps at ω = 0: a
-    kink). ``word`` is :func:`~antagonist.engine.system.events_kernel` at the start; the
-    step is taken with the contacts it holds, which keeps the right-hand side smooth over
-    the step. If the word at the end differs, :func:`step_through_events_kernel` redoes
-    the step event by event. Returns the new event word.
-    """
-    rk4_step_kernel(t, h, t_window, x, trial, command, sc, loads, word & ~MOTION, work)
-    end = events_kernel(t_window, trial, sc, loads)
-    if end == word:
-        for j in range(x.shape[0]):
-            x[j] = trial[j]
-        return end
-    return step_through_events_kernel(t, h, t_window, x, command, sc, loads, word, work, trial)
-
-
-@loop_kernel
-def step_through_events_kernel(t, h, t_window, x, command, sc, loads, word, work, trial):
-    """The rare path of :func:`hybrid_step_kernel`: a step over which the event word changes.
-
-    The switching instant is found by bisection on the held-contact trajectory (each trial
-    one RK4 step from the start, on the smooth side of the switch), the state is advanced
-    to just past it, and the rest of the step is taken from there, up to
-    _MAX_EVENTS_PER_STEP times.
+    kink). ``word`` is :func:`~antagonist.engine.system.events_kernel` at the start. The
+    switching instant is found by bisection on the held-contact trajectory (each trial one
+    RK4 step from the start, on the smooth side of the switch), the state is advanced to
+    just past it, and the rest of the step is taken from there, up to
+    _MAX_EVENTS_PER_STEP times. Returns the new event word.
     """
     remaining = h
+    y0, y1 = x[0], x[1]
+    y2, y3 = activation_states_kernel(x, sc)
     for _ in range(_MAX_EVENTS_PER_STEP):
         held_word = word & ~MOTION
-        rk4_step_kernel(t, remaining, t_window, x, trial, command, sc, loads, held_word, work)
-        if events_kernel(t_window, trial, sc, loads) == word:
-            for j in range(x.shape[0]):
-                x[j] = trial[j]
+        z0, z1, z2, z3 = rk4_kernel(t, remaining, t_window, y0, y1, y2, y3, command, sc, loads, held_word)
+        if events_kernel(t_window, z0, z1, sc, loads) == word:
+            store_states_kernel(x, z0, z1, z2, z3, sc)
             return word
         lo, hi = 0.0, remaining
         for _ in range(_LOCATE_ITERATIONS):
             mid = 0.5 * (lo + hi)
-            rk4_step_kernel(t, mid, t_window, x, trial, command, sc, loads, held_word, work)
-            if events_kernel(t_window, trial, sc, loads) == word:
+            z0, z1, z2, z3 = rk4_kernel(t, mid, t_window, y0, y1, y2, y3, command, sc, loads, held_word)
+            if events_kernel(t_window, z0, z1, sc, loads) == word:
                 lo = mid
             else:
                 hi = mid
-        rk4_step_kernel(t, hi, t_window, x, x, command, sc, loads, held_word, work)
-        word = events_kernel(t_window, x, sc, loads)
+        y0, y1, y2, y3 = rk4_kernel(t, hi, t_window, y0, y1, y2, y3, command, sc, loads, held_word)
+        word = events_kernel(t_window, y0, y1, sc, loads)
         t += hi
         remaining -= hi
         if remaining <= 0.0:
+            store_states_kernel(x, y0, y1, y2, y3, sc)
             return word
-    rk4_step_kernel(t, remaining, t_window, x, x, command, sc, loads, -1, work)
-    return events_kernel(t_window, x, sc, loads)
+    y0, y1, y2, y3 = rk4_kernel(t, remaining, t_window, y0, y1, y2, y3, command, sc, loads, -1)
+    store_states_kernel(x, y0, y1, y2, y3, sc)
+    return events_kernel(t_window, y0, y1, sc, loads)
+
+
+@array_kernel
+def interval_steps_kernel(t, h, m, t_window, x, command, sc, loads):
+    """m RK4 steps of size h from t (x updated in place), each stopping wherever the
+    right-hand side is not smooth (:func:`step_through_events_kernel`).
+
+    Each step is taken with the contacts the event word holds at its start, which keeps
+    the right-hand side smooth over the step; if the word at the step's end differs, the
+    step is redone event by event.
+    """
+    y0, y1 = x[0], x[1]
+    y2, y3 = activation_states_kernel(x, sc)
+    word = events_kernel(t_window, y0, y1, sc, loads)
+    for s in range(m):
+        z0, z1, z2, z3 = rk4_kernel(t + s * h, h, t_window, y0, y1, y2, y3, command, sc, loads, word & ~MOTION)
+        end = events_kernel(t_window, z0, z1, sc, loads)
+        if end == word:
+            y0, y1, y2, y3 = z0, z1, z2, z3
+            continue
+        store_states_kernel(x, y0, y1, y2, y3, sc)
+        word = step_through_events_kernel(t + s * h, h, t_window, x, command, sc, loads, word)
+        y0, y1 = x[0], x[1]
+        y2, y3 = activation_states_kernel(x, sc)
+    store_states_kernel(x, y0, y1, y2, y3, sc)
+
+
+@array_kernel
+def active_loads_kernel(t_window, loads, active):
+    """The rows of the load table active at ``t_window``, in order, copied into ``active``:
+    the table a grid interval sees (returned as a view of ``active``)."""
+    n = 0
+    for k in range(loads.shape[0]):
+        if loads[k, 1] <= t_window < loads[k, 2]:
+            for c in range(loads.shape[1]):
+                active[n, c] = loads[k, c]
+            n += 1
+    return active[:n]
 
 
 @array_kernel
@@ -186,8 +242,7 @@ def run_fixed_step_kernel(run, x, memory, states, excitations, control, fail):
     lower, upper = run.lower, run.upper
     n_states = x.shape[0]
     held = np.zeros(2)
-    work = np.empty((WORK_ROWS, n_states))
-    trial = np.empty(n_states)
+    active = np.empty_like(loads)
     n = grid.size
     for i in range(n):
         t = grid[i]
@@ -214,9 +269,7 @@ def run_fixed_step_kernel(run, x, memory, states, excitations, control, fail):
         for j in range(n_states):  # the last state known to be in bounds, for the message
             fail[2 + n_states + j] = x[j]
         command = drive_command(drive, t_window, held)  # the drive's command over this interval
-        word = events_kernel(t_window, x, sc, loads)
-        for s in range(m):
-            word = hybrid_step_kernel(t + s * h, h, t_window, x, command, sc, loads, word, work, trial)
+        interval_steps_kernel(t, h, m, t_window, x, command, sc, active_loads_kernel(t_window, loads, active))
         inside = True
         for j in range(n_states):  # NaN compares false: it fails too
             inside &= (lower[j] <= x[j]) & (x[j] <= upper[j]) & np.isfinite(x[j])

@@ -51,6 +51,7 @@ __all__ = [
     "contacts_kernel",
     "events_kernel",
     "system_outputs_kernel",
+    "system_rates_kernel",
     "system_rhs_kernel",
     "system_start_kernel",
 ]
@@ -78,27 +79,55 @@ def muscle_activations_kernel(x, u1, u2, sc):
 
 
 @array_kernel
-def system_rhs_kernel(t, t_window, x, command, sc, loads, contacts, dx):
-    """dx/dt of the whole system at time t, written into ``dx``.
+def system_rates_kernel(t, t_window, alpha, omega, s1, s2, command, sc, loads, contacts):
+    """The whole system's rates at time t: (dα/dt, dω/dt, ds1/dt, ds2/dt).
 
+    (α, ω) are the joint's states; (s1, s2) the muscles' activations where they are
+    states (``sc.activation_at >= 0``), and ignored otherwise (their rates are then 0).
     ``command`` is the drive's command over the current grid interval (six numbers, see
-    :mod:`antagonist.engine.drives`); ``t_window`` (a time strictly inside the
-    current segment between switch times) decides which loads are active. ``contacts =
-    -1`` lets every contact (stops, obstacles) follow the state; a word from
+    :mod:`antagonist.engine.drives`); ``t_window`` (a time strictly inside the current
+    segment between switch times) decides which loads are active. ``contacts = -1`` lets
+    every contact (stops, obstacles) follow the state; a word from
     :func:`contacts_kernel` holds them fixed, which the fixed-step engine does over a step
     so that each step sees one smooth right-hand side.
+
+    Scalars in, scalars out, so that the fixed-step engine's RK4 step keeps its stages in
+    registers; :func:`system_rhs_kernel` is the same rates laid out as the state vector.
     """
     u1, u2 = piece_value_kernel(t, command)
-    i = sc.activation_at
-    if i >= 0:  # activation dynamics: the muscles' activations are states
-        dx[i] = activation_rate_kernel(u1, x[i], sc.activation)
-        dx[i + 1] = activation_rate_kernel(u2, x[i + 1], sc.activation)
-    a1, a2 = muscle_activations_kernel(x, u1, u2, sc)
-    # Joint mechanics (7): the joint's states come first.
-    alpha, omega = x[0], x[1]
+    if sc.activation_at >= 0:  # activation dynamics: the muscles' activations are states
+        ds1 = activation_rate_kernel(u1, s1, sc.activation)
+        ds2 = activation_rate_kernel(u2, s2, sc.activation)
+        a1, a2 = s1, s2
+    else:
+        ds1, ds2 = 0.0, 0.0
+        a1, a2 = u1, u2
+    # Joint mechanics (7).
     tau_load = external_torque_kernel(t, t_window, alpha, omega, loads, contacts)
-    dx[0] = omega
-    dx[1] = angular_acceleration_kernel(alpha, omega, a1, a2, tau_load, sc.plant, contacts)
+    return omega, angular_acceleration_kernel(alpha, omega, a1, a2, tau_load, sc.plant, contacts), ds1, ds2
+
+
+@array_kernel
+def activation_states_kernel(x, sc):
+    """(s1, s2) of :func:`system_rates_kernel` from the state vector (0, 0 without activation dynamics)."""
+    i = sc.activation_at
+    if i < 0:
+        return 0.0, 0.0
+    return x[i], x[i + 1]
+
+
+@array_kernel
+def system_rhs_kernel(t, t_window, x, command, sc, loads, contacts, dx):
+    """dx/dt of the whole system at time t, written into ``dx``: :func:`system_rates_kernel`
+    laid out as the state vector (the joint's states first, then the activations)."""
+    s1, s2 = activation_states_kernel(x, sc)
+    d_alpha, d_omega, ds1, ds2 = system_rates_kernel(t, t_window, x[0], x[1], s1, s2, command, sc, loads, contacts)
+    dx[0] = d_alpha
+    dx[1] = d_omega
+    i = sc.activation_at
+    if i >= 0:
+        dx[i] = ds1
+        dx[i + 1] = ds2
 
 
 @array_kernel
@@ -113,14 +142,13 @@ def system_start_kernel(x, held, sc):
 
 
 @array_kernel
-def contacts_kernel(t_window, x, sc, loads):
-    """The contact word at state x: bits 0-1 the pushing stop (1 upper, 2 lower), bit 2 + k
+def contacts_kernel(t_window, alpha, omega, sc, loads):
+    """The contact word at (α, ω): bits 0-1 the pushing stop (1 upper, 2 lower), bit 2 + k
     whether obstacle row k of the load table pushes (k < MAX_CONTACT_ROWS).
 
     Where the word changes, the right-hand side has a kink or (with damping, at impact) a
     jump: the fixed-step engine locates those instants.
     """
-    alpha, omega = x[0], x[1]
     word = limit_contact_kernel(alpha, omega, sc.plant)
     for k in range(min(loads.shape[0], MAX_CONTACT_ROWS)):
         if obstacle_contact_kernel(loads, k, t_window, alpha, omega):
@@ -139,10 +167,9 @@ AT_REST = 1e-9  # rad/s
 
 
 @array_kernel
-def events_kernel(t_window, x, sc, loads):
+def events_kernel(t_window, alpha, omega, sc, loads):
     """The contact word plus the direction of motion: where it changes, the right-hand side is not smooth."""
-    word = contacts_kernel(t_window, x, sc, loads)
-    omega = x[1]
+    word = contacts_kernel(t_window, alpha, omega, sc, loads)
     if omega > AT_REST:
         return word | MOVING_UP
     if omega < -AT_REST:
