@@ -258,7 +258,7 @@ def _compile(fn, **options):
 
 def kernel(fn):
     """Compile a scalar physics function (scalars and NamedTuples in, scalars out)."""
-    return _compile(fn, nogil=True, error_model="numpy")
+    return _compile(fn, nogil=True, error_model="numpy", inline="always")
 
 
 def array_kernel(fn):

@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import math
 
-from antagonist._jit import array_kernel, kernel, loop_kernel
+from antagonist._jit import array_kernel, kernel
 from antagonist.model.joint import joint_stiffness_kernel
 
 __all__ = [
@@ -144,7 +144,7 @@ def _loop_residual(a_k, a_alpha1, a_alpha2, k_star, gain, offset, k00, k10, k01)
     return a_k - gain * (k_star - k) - offset
 
 
-@loop_kernel
+@array_kernel
 def solve_stiffness_loop_kernel(alpha, omega, a_alpha1, a_alpha2, k_star, gain, offset, pc):
     """The co-activation a_K with a_K = gain · (K* − K_comp(a1, a2)) + offset, solved exactly.
 
@@ -175,7 +175,7 @@ def adaptation_kernel(window_sum, tau_load, c_s):
     return c_s * window_sum if tau_load != 0.0 else 0.0
 
 
-@loop_kernel
+@array_kernel
 def _solved_pi(alpha, omega, a_alpha1, a_alpha2, k_star, integral, cc, pc):
     """PI (18)-(19) with K_comp evaluated at the activations it produces (backward-Euler integral).
 
@@ -216,7 +216,7 @@ CONTROLLER_SIGNALS = (
 )
 
 
-@loop_kernel
+@array_kernel
 def controller_step_kernel(t, alpha, omega, tau_load, pc, cc, position, stiffness, state, ring, out):
     """One controller sample: updates ``state`` and ``ring`` in place, fills ``out``.
 
@@ -294,7 +294,7 @@ MAX_SPEED = 1e4
 _I_A_ALPHA1, _I_A_ALPHA2, _I_A_K = (CONTROLLER_SIGNALS.index(n) for n in ("a_alpha1", "a_alpha2", "a_k"))
 
 
-@loop_kernel
+@array_kernel
 def divergence_kernel(alpha, omega, row, limit):
     """0 if a closed-loop sample looks sane, else a code: 1 not finite, 2 |ω| > MAX_SPEED,
     3/4/5 |a_α1| / |a_α2| / |a_K| above ``limit`` (activations live in [0, 1])."""

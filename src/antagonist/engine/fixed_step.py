@@ -34,8 +34,8 @@ from antagonist.inputs.loads import external_torque_kernel
 
 __all__ = [
     "STATE_OUT_OF_BOUNDS",
-    "fail_size",
     "active_loads_kernel",
+    "fail_size",
     "interval_steps_kernel",
     "rk4_kernel",
     "rk4_step_kernel",
@@ -76,12 +76,14 @@ def step_grid(samples: np.ndarray, switches: np.ndarray, dt: float):
     return grid, substeps, record
 
 
-# Classical RK4, its stages unrolled on scalars: (α, ω) and the activation states
-# (s1, s2: unused, rate 0, without activation dynamics) stay in registers, and the
-# right-hand side (system_rates_kernel) is compiled into the step. The operations and
-# their order are those of the textbook loop over stages (acc = 0 + k1/6 + k2/3 + k3/3 +
-# k4/6; stage states x + (c h) k), so results do not depend on how the step is written.
-_W1, _W2 = 1.0 / 6.0, 1.0 / 3.0
+# Classical RK4 on scalars: (α, ω) and the activation states (s1, s2: unused, rate 0,
+# without activation dynamics) stay in registers, and the right-hand side
+# (system_rates_kernel) is compiled into the step once, inside the loop over stages (not
+# once per stage: that would multiply the compiled code by four). The operations and their
+# order are those of the textbook loop (acc = 0 + k1/6 + k2/3 + k3/3 + k4/6; stage states
+# x + (c h) k), so results do not depend on how the step is written.
+_NODES = (0.0, 0.5, 0.5, 1.0)
+_WEIGHTS = (1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0)
 
 
 @array_kernel
@@ -91,24 +93,24 @@ def rk4_kernel(t, h, t_window, y0, y1, y2, y3, command, sc, loads, contacts):
     The contacts are held as ``contacts`` says (-1: they follow the state). Returns the
     four new values.
     """
-    half = 0.5 * h
-    k0, k1, k2, k3 = system_rates_kernel(t, t_window, y0, y1, y2, y3, command, sc, loads, contacts)
-    a0, a1, a2, a3 = 0.0 + _W1 * k0, 0.0 + _W1 * k1, 0.0 + _W1 * k2, 0.0 + _W1 * k3
-    th = t + half
-    k0, k1, k2, k3 = system_rates_kernel(
-        th, t_window, y0 + half * k0, y1 + half * k1, y2 + half * k2, y3 + half * k3, command, sc, loads, contacts
-    )
-    a0, a1, a2, a3 = a0 + _W2 * k0, a1 + _W2 * k1, a2 + _W2 * k2, a3 + _W2 * k3
-    k0, k1, k2, k3 = system_rates_kernel(
-        th, t_window, y0 + half * k0, y1 + half * k1, y2 + half * k2, y3 + half * k3, command, sc, loads, contacts
-    )
-    a0, a1, a2, a3 = a0 + _W2 * k0, a1 + _W2 * k1, a2 + _W2 * k2, a3 + _W2 * k3
-    full = 1.0 * h
-    k0, k1, k2, k3 = system_rates_kernel(
-        t + full, t_window, y0 + full * k0, y1 + full * k1, y2 + full * k2, y3 + full * k3, command, sc, loads, contacts
-    )
-    a0, a1, a2, a3 = a0 + _W1 * k0, a1 + _W1 * k1, a2 + _W1 * k2, a3 + _W1 * k3
+    z0, z1, z2, z3 = y0, y1, y2, y3
+    a0, a1, a2, a3 = 0.0, 0.0, 0.0, 0.0
+    for stage in range(4):
+        k0, k1, k2, k3 = system_rates_kernel(
+            t + _NODES[stage] * h, t_window, z0, z1, z2, z3, command, sc, loads, contacts
+        )
+        w = _WEIGHTS[stage]
+        a0, a1, a2, a3 = a0 + w * k0, a1 + w * k1, a2 + w * k2, a3 + w * k3
+        if stage < 3:
+            c = _NODES[stage + 1] * h
+            z0, z1, z2, z3 = y0 + c * k0, y1 + c * k1, y2 + c * k2, y3 + c * k3
     return y0 + h * a0, y1 + h * a1, y2 + h * a2, y3 + h * a3
+
+
+@loop_kernel
+def rk4_called_kernel(t, h, t_window, y0, y1, y2, y3, command, sc, loads, contacts):
+    """:func:`rk4_kernel` as a called function, for the rare path (one compiled copy for its call sites)."""
+    return rk4_kernel(t, h, t_window, y0, y1, y2, y3, command, sc, loads, contacts)
 
 
 @array_kernel
@@ -151,26 +153,26 @@ def step_through_events_kernel(t, h, t_window, x, command, sc, loads, word):
     y2, y3 = activation_states_kernel(x, sc)
     for _ in range(_MAX_EVENTS_PER_STEP):
         held_word = word & ~MOTION
-        z0, z1, z2, z3 = rk4_kernel(t, remaining, t_window, y0, y1, y2, y3, command, sc, loads, held_word)
+        z0, z1, z2, z3 = rk4_called_kernel(t, remaining, t_window, y0, y1, y2, y3, command, sc, loads, held_word)
         if events_kernel(t_window, z0, z1, sc, loads) == word:
             store_states_kernel(x, z0, z1, z2, z3, sc)
             return word
         lo, hi = 0.0, remaining
         for _ in range(_LOCATE_ITERATIONS):
             mid = 0.5 * (lo + hi)
-            z0, z1, z2, z3 = rk4_kernel(t, mid, t_window, y0, y1, y2, y3, command, sc, loads, held_word)
+            z0, z1, z2, z3 = rk4_called_kernel(t, mid, t_window, y0, y1, y2, y3, command, sc, loads, held_word)
             if events_kernel(t_window, z0, z1, sc, loads) == word:
                 lo = mid
             else:
                 hi = mid
-        y0, y1, y2, y3 = rk4_kernel(t, hi, t_window, y0, y1, y2, y3, command, sc, loads, held_word)
+        y0, y1, y2, y3 = rk4_called_kernel(t, hi, t_window, y0, y1, y2, y3, command, sc, loads, held_word)
         word = events_kernel(t_window, y0, y1, sc, loads)
         t += hi
         remaining -= hi
         if remaining <= 0.0:
             store_states_kernel(x, y0, y1, y2, y3, sc)
             return word
-    y0, y1, y2, y3 = rk4_kernel(t, remaining, t_window, y0, y1, y2, y3, command, sc, loads, -1)
+    y0, y1, y2, y3 = rk4_called_kernel(t, remaining, t_window, y0, y1, y2, y3, command, sc, loads, -1)
     store_states_kernel(x, y0, y1, y2, y3, sc)
     return events_kernel(t_window, y0, y1, sc, loads)
 

@@ -31,7 +31,7 @@ def _family():
         "system_rhs_kernel": system.system_rhs_kernel,
         "system_rhs": system.system_rhs,
         "rk4_step_kernel": fixed_step.rk4_step_kernel,
-        "rk4_kernel": fixed_step.rk4_kernel,
+        "rk4_called_kernel": fixed_step.rk4_called_kernel,
         "interval_steps_kernel": fixed_step.interval_steps_kernel,
         "step_through_events_kernel": fixed_step.step_through_events_kernel,
         "sample_drive_kernel": fixed_step.sample_drive_kernel,
