@@ -4,6 +4,7 @@ Run from the project root (after ``pip install -e ".[bench]"``)::
 
     python benchmarks/run.py            # the full benchmark (about 10 minutes on 2 cores)
     python benchmarks/run.py --quick    # fewer repetitions and a smaller batch (about 2 minutes)
+    python benchmarks/versus.py OLD NEW  # two source trees timed against each other (versus.py)
 
 It prints a markdown table (and writes it with ``--markdown FILE``). Every figure is the
 median wall time of at least 5 runs after a warm-up (the full run; ``--quick`` uses 3),
@@ -12,9 +13,17 @@ run's samples, where α_ref is antagonist's reference engine (scipy solve_ivp, D
 at rtol = atol = 1e-12 on the same model (for the closed loop: the same sampled-data
 system). Peers that are not installed are reported as such and skipped.
 
+Besides the median wall time each row gives µs per step, steps per second per core (steps
+/ wall / the cores the row used: 1, or the batch's threads), the real-time factor
+(simulated time / wall) and two ratios: per simulated ms against ours (the row of the
+workload marked "ours") and, for Fig. 3c, per step against the floor (``floor.py``: a
+bare kernel of the same model with its constants baked in and no events; it agrees with
+ours to 1e-15 rad once it locates the reversals of ω as ours does).
+
 Workloads
 ---------
-fig3-high    Fig. 3c, constant activations, 5 s (calibrated parameters).
+fig3-high    Fig. 3c, constant activations, 5 s (calibrated parameters); peers: scipy,
+             python-control, MuJoCo, OpenSim 4.6 (``peer_opensim.py``), the floor kernel.
 fig8         Fig. 8, closed loop, 20 s, controller at 1 kHz (the library default) and at
              the shipped scenario's 2 kHz.
 fig7-batch   N variants of Fig. 7 (6 s each; load amplitude and K*_CNS varied), as one batch.
@@ -37,6 +46,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+import floor
+import peer_opensim
 import peers
 
 import antagonist as ag
@@ -62,7 +73,7 @@ def median_time(fn, repeats: int, warmup: int = 1) -> tuple[float, object]:
     return statistics.median(times), out
 
 
-def row(workload, tool, wall, steps, sim_time, error, note="", ours=None):
+def row(workload, tool, wall, steps, sim_time, error, note="", ours=None, cores=1):
     ROWS.append(
         {
             "workload": workload,
@@ -73,6 +84,7 @@ def row(workload, tool, wall, steps, sim_time, error, note="", ours=None):
             "error": error,
             "note": note,
             "ours": ours,
+            "cores": cores,
         }
     )
     print(
@@ -108,6 +120,7 @@ def bench_fig3(repeats):
     wall, alpha = median_time(go, repeats * 20)
     row("fig3-high", "antagonist fixed-step kernel (RK4, 1 ms)", wall, steps, 5.0, np.abs(alpha - ref).max(), ours=True)
     ours = wall
+    bench_floor(ref, alpha, repeats)
     wall, res = median_time(lambda: ag.simulate(sc), repeats * 5)
     row("fig3-high", "antagonist simulate() (kernel + all signals)", wall, steps, 5.0, np.abs(res.alpha - ref).max())
     wall, res = median_time(lambda: ag.simulate(sc.replace(solver=ag.SolverOptions(engine="reference"))), repeats)
@@ -145,6 +158,7 @@ def bench_fig3(repeats):
         if "MuJoCo" in label:
             note += "; error includes the different muscle model"
         row("fig3-high", label, wall, res["steps"], 5.0, np.abs(res["alpha"] - ref).max(), note, ours=ours)
+    bench_opensim(ref, repeats, ours)
     for integrator in ("RK4", "Euler"):
         try:
             us = peers.mujoco_step_cost(1e-3, integrator, n=50_000, repeats=max(5, repeats))
@@ -160,9 +174,57 @@ def bench_fig3(repeats):
                 "error": None,
                 "note": "mj_step(m, d) in a loop of 50,000, per step x 5000",
                 "ours": ours,
+                "cores": 1,
             }
         )
         print(f"  MuJoCo bare mj_step {integrator}: {us:.3f} us/step", flush=True)
+
+
+def bench_floor(ref, ours_alpha, repeats):
+    """The floor kernels (floor.py) beside ours: same model, constants baked in, no engine."""
+    out = np.empty(floor.N_STEPS + 1)
+    for label, kernel, what in (
+        ("floor kernel: RK4 1 ms, constants baked in, no events", floor.floor_kernel, "no_events"),
+        ("floor kernel + reversals of omega located as ours", floor.floor_kernel_reversals, "reversals"),
+    ):
+        wall = floor.floor_step_cost(kernel, repeats=repeats * 40)
+        kernel(out)
+        agree = np.abs(out - ours_alpha).max()
+        row(
+            "fig3-high",
+            label,
+            wall,
+            floor.N_STEPS,
+            5.0,
+            np.abs(out - ref).max(),
+            f"floor; its alpha within {agree:.1e} rad of our kernel's",
+            ours=None,
+        )
+        ROWS[-1]["floor"] = what
+
+
+def bench_opensim(ref, repeats, ours):
+    """OpenSim 4.6's Manager on the exported lever (peer_opensim.py)."""
+    fixed = "OpenSim 4.6 Manager RK-Merson, fixed 1 ms (its own muscle model)"
+    try:
+        lever = peer_opensim.OpenSimLever()
+    except ImportError as err:
+        print(f"  {fixed}: skipped ({err})", flush=True)
+        ROWS.append({"workload": "fig3-high", "tool": fixed, "skipped": str(err)})
+        return
+    grid = np.arange(ref.size) / 1000.0
+    for label, kwargs in (
+        (fixed, {}),
+        ("OpenSim 4.6 Manager RK-Merson, accuracy 1e-6, max step 1 ms", {"accuracy": 1e-6}),
+    ):
+        wall, res = median_time(lambda kw=kwargs: lever.run(**kw), max(3, repeats // 2 + 1))
+        own = lever.own_error(res)
+        note = (
+            f"steps = integrator steps (5 RHS evaluations each); error is mostly the different muscle model "
+            f"(DeGroote-Fregly, far less F-V viscosity), large by construction; vs OpenSim's own "
+            f"accuracy-1e-10 run: {own:.1e} rad"
+        )
+        row("fig3-high", label, wall, res["steps"], 5.0, np.abs(lever.on_grid(res, grid) - ref).max(), note, ours=ours)
 
 
 def bench_fig8(repeats):
@@ -241,36 +303,45 @@ def bench_batch(n, repeats):
             err,
             "error: 3 variants vs reference",
             ours=threads is None,
+            cores=res.info["threads"],
         )
 
 
 def markdown() -> str:
     """The rows as a markdown table; the ratio compares wall time per simulated ms with ours."""
     head = (
-        "| workload | tool | median wall | steps | µs per step | ns per simulated ms | real-time factor | "
-        "× ours (per simulated ms) | max \\|Δα\\| vs reference [rad] | note |\n"
-        "|---|---|---|---|---|---|---|---|---|---|\n"
+        "| workload | tool | median wall | steps | µs per step | steps/s per core | ns per simulated ms "
+        "| real-time factor | × ours (per simulated ms) | × floor (per step) | max \\|Δα\\| vs reference [rad] "
+        "| note |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|\n"
     )
     lines = []
     ours = {}
+    floor_step = {}
     for r in ROWS:
         if r.get("ours") is True:
             ours[r["workload"]] = r["wall"] / r["sim_time"]  # the last row marked ours wins
+        if r.get("floor") == "no_events":
+            floor_step[r["workload"]] = r["wall"] / r["steps"]
     for r in ROWS:
         if "skipped" in r:
-            lines.append(f"| {r['workload']} | {r['tool']} | skipped: {r['skipped']} | | | | | | | |")
+            lines.append(f"| {r['workload']} | {r['tool']} | skipped: {r['skipped']} | | | | | | | | | |")
             continue
         wall = r["wall"]
-        per_step = f"{wall / r['steps'] * 1e6:.3f}" if r.get("steps") else ""
+        steps = r.get("steps")
+        per_step = f"{wall / steps * 1e6:.3f}" if steps else ""
+        per_core = f"{steps / wall / r.get('cores', 1):,.0f}" if steps else ""
         per_ms = f"{wall / (r['sim_time'] * 1e3) * 1e9:,.0f}"
         rtf = f"{r['sim_time'] / wall:,.0f}"
         base = ours.get(r["workload"])
         ratio = f"{wall / r['sim_time'] / base:,.1f}" if base else ""
+        fl = floor_step.get(r["workload"])
+        x_floor = f"{wall / steps / fl:,.1f}" if fl and steps else ""
         err = "" if r["error"] is None else f"{r['error']:.1e}"
         wall_txt = f"{wall * 1e3:,.2f} ms" if wall < 10 else f"{wall:,.2f} s"
         lines.append(
-            f"| {r['workload']} | {r['tool']} | {wall_txt} | {r.get('steps') or ''} | {per_step} | {per_ms} "
-            f"| {rtf} | {ratio} | {err} | {r.get('note', '')} |"
+            f"| {r['workload']} | {r['tool']} | {wall_txt} | {steps or ''} | {per_step} | {per_core} | {per_ms} "
+            f"| {rtf} | {ratio} | {x_floor} | {err} | {r.get('note', '')} |"
         )
     return head + "\n".join(lines) + "\n"
 
@@ -287,9 +358,10 @@ def machine() -> str:
     except OSError:
         pass
     versions = [f"antagonist {ag.__version__}", f"numba {numba.__version__}", f"numpy {np.__version__}"]
-    for mod in ("scipy", "control", "mujoco"):
+    for mod in ("scipy", "control", "mujoco", "opensim"):
         try:
-            versions.append(f"{mod} {__import__(mod).__version__}")
+            module = __import__(mod)
+            versions.append(f"{mod} {getattr(module, '__version__', None) or module.GetVersion()}")
         except ImportError:
             versions.append(f"{mod} not installed")
     return (
