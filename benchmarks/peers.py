@@ -14,6 +14,10 @@ way a user of another tool would write it, independently of ``antagonist``'s own
 ``mujoco_step_cost``
     The cost of one bare ``mj_step`` on that model [µs].
 
+OpenSim 4.6 is a peer too, in its own module (``peer_opensim.py``: the project's .osim
+export run by OpenSim's Manager), and ``floor.py`` is the floor: the same model as a bare
+kernel with its constants baked in.
+
 Every simulating peer returns ``{"time", "alpha", "steps", "note"}`` sampled on the grid
 t = 0, 0.001, ..., 5.0 s (5001 samples). The optional dependencies (python-control,
 MuJoCo) are imported inside the functions; a missing one raises :class:`ImportError`
