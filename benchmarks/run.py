@@ -332,7 +332,8 @@ def markdown() -> str:
         per_step = f"{wall / steps * 1e6:.3f}" if steps else ""
         per_core = f"{steps / wall / r.get('cores', 1):,.0f}" if steps else ""
         per_ms = f"{wall / (r['sim_time'] * 1e3) * 1e9:,.0f}"
-        rtf = f"{r['sim_time'] / wall:,.0f}"
+        rtf = r["sim_time"] / wall
+        rtf = f"{rtf:,.0f}" if rtf >= 10 else f"{rtf:.2g}"
         base = ours.get(r["workload"])
         ratio = f"{wall / r['sim_time'] / base:,.1f}" if base else ""
         fl = floor_step.get(r["workload"])
