@@ -13,50 +13,134 @@ Quick start::
     16.21
 """
 
+from __future__ import annotations
+
+import importlib
+
 from antagonist._version import __version__
-from antagonist.analysis.calibration import METRICS, CalibrationResult, calibrate, max_stiffness, max_viscosity
-from antagonist.analysis.linear_system import SystemLinearization, linearize_system
-from antagonist.analysis.phase import StatePortrait, phase_portrait_states
-from antagonist.analysis.stability import Linearization, linearize
-from antagonist.engine.batch import BatchResult, simulate_batch
-from antagonist.engine.results import RunSummary, SimulationResult
-from antagonist.engine.simulate import simulate
-from antagonist.errors import AntagonistError, SimulationError, ValidationError
-from antagonist.inputs.loads import LoadMass, Obstacle, SineTorque, TipForce, TorquePulses, TorqueStep
-from antagonist.inputs.schedule import ActivationSchedule
-from antagonist.model.activation_dynamics import ActivationDynamics
-from antagonist.model.constants import MuscleConstants, PlantConstants
-from antagonist.model.equilibrium import (
-    Equilibrium,
-    StiffnessRange,
-    solve_coactivation,
-    solve_equilibrium,
-    stiffness_range,
+
+TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing (a tenth of --help's time)
+if TYPE_CHECKING:  # what type checkers and the API docs see; at run time __getattr__ imports them
+    from antagonist.analysis.calibration import METRICS, CalibrationResult, calibrate, max_stiffness, max_viscosity
+    from antagonist.analysis.linear_system import SystemLinearization, linearize_system
+    from antagonist.analysis.phase import StatePortrait, phase_portrait_states
+    from antagonist.analysis.stability import Linearization, linearize
+    from antagonist.engine.batch import BatchResult, simulate_batch
+    from antagonist.engine.results import RunSummary, SimulationResult
+    from antagonist.engine.simulate import simulate
+    from antagonist.errors import AntagonistError, SimulationError, ValidationError
+    from antagonist.inputs.loads import LoadMass, Obstacle, SineTorque, TipForce, TorquePulses, TorqueStep
+    from antagonist.inputs.schedule import ActivationSchedule
+    from antagonist.model.activation_dynamics import ActivationDynamics
+    from antagonist.model.constants import MuscleConstants, PlantConstants
+    from antagonist.model.equilibrium import (
+        Equilibrium,
+        StiffnessRange,
+        solve_coactivation,
+        solve_equilibrium,
+        stiffness_range,
+    )
+    from antagonist.model.joint import (
+        angular_acceleration,
+        gravity_torque,
+        joint_stiffness,
+        joint_viscosity,
+        limit_torque,
+        muscle_forces,
+        net_torque,
+        potential_energy,
+    )
+    from antagonist.model.muscle import (
+        force_length_active,
+        force_length_active_slope,
+        force_length_passive,
+        force_length_passive_slope,
+        force_velocity,
+        force_velocity_slope,
+    )
+    from antagonist.model.parameters import JointParams, LimitParams, MuscleParams, PlantParams, replace_path
+    from antagonist.model.presets import PRESETS, preset
+    from antagonist.scenario.bundled import bundled_scenario, bundled_scenarios
+    from antagonist.scenario.model import EquilibriumActivation, InitialState, OutputOptions, Scenario, SolverOptions
+    from antagonist.scenario.resolve import resolve_scenario
+    from antagonist.scenario.toml import load_scenario, read_scenario
+
+#: The module each public name comes from, imported when the name is first used.
+_HOMES = {
+    "antagonist.analysis.calibration": ("METRICS", "CalibrationResult", "calibrate", "max_stiffness", "max_viscosity"),
+    "antagonist.analysis.linear_system": ("SystemLinearization", "linearize_system"),
+    "antagonist.analysis.phase": ("StatePortrait", "phase_portrait_states"),
+    "antagonist.analysis.stability": ("Linearization", "linearize"),
+    "antagonist.engine.batch": ("BatchResult", "simulate_batch"),
+    "antagonist.engine.results": ("RunSummary", "SimulationResult"),
+    "antagonist.engine.simulate": ("simulate",),
+    "antagonist.errors": ("AntagonistError", "SimulationError", "ValidationError"),
+    "antagonist.inputs.loads": ("LoadMass", "Obstacle", "SineTorque", "TipForce", "TorquePulses", "TorqueStep"),
+    "antagonist.inputs.schedule": ("ActivationSchedule",),
+    "antagonist.model.activation_dynamics": ("ActivationDynamics",),
+    "antagonist.model.constants": ("MuscleConstants", "PlantConstants"),
+    "antagonist.model.equilibrium": (
+        "Equilibrium",
+        "StiffnessRange",
+        "solve_coactivation",
+        "solve_equilibrium",
+        "stiffness_range",
+    ),
+    "antagonist.model.joint": (
+        "angular_acceleration",
+        "gravity_torque",
+        "joint_stiffness",
+        "joint_viscosity",
+        "limit_torque",
+        "muscle_forces",
+        "net_torque",
+        "potential_energy",
+    ),
+    "antagonist.model.muscle": (
+        "force_length_active",
+        "force_length_active_slope",
+        "force_length_passive",
+        "force_length_passive_slope",
+        "force_velocity",
+        "force_velocity_slope",
+    ),
+    "antagonist.model.parameters": ("JointParams", "LimitParams", "MuscleParams", "PlantParams", "replace_path"),
+    "antagonist.model.presets": ("PRESETS", "preset"),
+    "antagonist.scenario.bundled": ("bundled_scenario", "bundled_scenarios"),
+    "antagonist.scenario.model": (
+        "EquilibriumActivation",
+        "InitialState",
+        "OutputOptions",
+        "Scenario",
+        "SolverOptions",
+    ),
+    "antagonist.scenario.resolve": ("resolve_scenario",),
+    "antagonist.scenario.toml": ("load_scenario", "read_scenario"),
+}
+_HOME_OF = {name: module for module, names in _HOMES.items() for name in names}
+
+#: The package's modules, reachable as attributes (``antagonist.engine``) as when they
+#: were all imported by this file.
+_SUBMODULES = frozenset(
+    {
+        "analysis",
+        "batch",
+        "cli",
+        "control",
+        "engine",
+        "errors",
+        "experiments",
+        "inputs",
+        "interop",
+        "keypaths",
+        "model",
+        "outputs",
+        "scenario",
+        "sweep",
+        "validation",
+        "viz",
+    }
 )
-from antagonist.model.joint import (
-    angular_acceleration,
-    gravity_torque,
-    joint_stiffness,
-    joint_viscosity,
-    limit_torque,
-    muscle_forces,
-    net_torque,
-    potential_energy,
-)
-from antagonist.model.muscle import (
-    force_length_active,
-    force_length_active_slope,
-    force_length_passive,
-    force_length_passive_slope,
-    force_velocity,
-    force_velocity_slope,
-)
-from antagonist.model.parameters import JointParams, LimitParams, MuscleParams, PlantParams, replace_path
-from antagonist.model.presets import PRESETS, preset
-from antagonist.scenario.bundled import bundled_scenario, bundled_scenarios
-from antagonist.scenario.model import EquilibriumActivation, InitialState, OutputOptions, Scenario, SolverOptions
-from antagonist.scenario.resolve import resolve_scenario
-from antagonist.scenario.toml import load_scenario, read_scenario
 
 __all__ = [
     "METRICS",
@@ -126,3 +210,20 @@ __all__ = [
     "solve_equilibrium",
     "stiffness_range",
 ]
+
+
+def __getattr__(name: str):
+    """A public name, imported from its module on first use (PEP 562), then kept here."""
+    module = _HOME_OF.get(name)
+    if module is not None:
+        value = getattr(importlib.import_module(module), name)
+    elif name in _SUBMODULES:
+        value = importlib.import_module(f"{__name__}.{name}")
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})
