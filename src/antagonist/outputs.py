@@ -20,14 +20,15 @@ from __future__ import annotations
 
 import contextlib
 import os
-import secrets
-import shutil
-import tempfile
 from collections.abc import Iterator
 from pathlib import Path
-from typing import IO
 
 from antagonist.errors import ValidationError
+
+# typing costs the command line's --help a tenth of its time; annotations only need it here.
+TYPE_CHECKING = False
+if TYPE_CHECKING:
+    from typing import IO
 
 __all__ = ["PART_SUFFIX", "atomic_open", "atomic_path", "check_folder", "output_folder", "write_bytes", "write_text"]
 
@@ -43,7 +44,7 @@ def _temporary(target: Path) -> Path:
     """
     flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
     for _ in range(100):
-        tmp = target.with_name(f".{target.name}.{os.getpid()}-{secrets.token_hex(4)}{PART_SUFFIX}")
+        tmp = target.with_name(f".{target.name}.{os.getpid()}-{os.urandom(4).hex()}{PART_SUFFIX}")
         try:
             fd = os.open(tmp, flags, 0o666)
         except FileExistsError:
@@ -198,6 +199,9 @@ def staged_files(folder: Path) -> Iterator[Path]:
     """A hidden staging folder inside ``folder``: files written there are moved into
     ``folder`` (each with ``os.replace``) when the block succeeds, and all removed if it
     fails, so that a command's set of files appears whole or not at all."""
+    import shutil
+    import tempfile
+
     stage = Path(tempfile.mkdtemp(prefix=".staging-", dir=folder))
     try:
         yield stage

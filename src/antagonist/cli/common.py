@@ -1,7 +1,8 @@
 """What the commands share: argument types, the ``--params`` option, and output.
 
-Nothing here imports the model's compiled kernels: the parser of every command is built
-before any command runs.
+Nothing here imports numpy or the model's compiled kernels: the parser of every command
+is built before any command runs, and ``--help`` and ``--version`` stop there. The
+argument types check their values with :mod:`antagonist.validation` when they parse one.
 """
 
 from __future__ import annotations
@@ -14,10 +15,7 @@ import os
 import sys
 from collections.abc import Callable, Iterator
 
-import numpy as np
-
 from antagonist.errors import ValidationError
-from antagonist.validation import UNIT_INTERVAL, Bounds, check_number
 
 EXIT_USAGE = 2  # a bad argument or input file, or an unusable --out: found before any work
 EXIT_FAILURE = 1  # the work failed: a simulation error, a full disk
@@ -33,16 +31,20 @@ PRESET_NAMES = ("paper", "calibrated")
 DEFAULT_PRESET = "calibrated"
 
 
-def number(bounds: Bounds | None = None, unit: str = "") -> Callable[[str], float]:
-    """An argparse type: a float within ``bounds``, else a one-line error naming ``unit``."""
+def number(unit: str = "", **bounds: float) -> Callable[[str], float]:
+    """An argparse type: a finite float within ``bounds`` (the keywords ``ge``, ``gt``,
+    ``le``, ``lt`` of :class:`antagonist.validation.Bounds`), else a one-line error naming
+    ``unit`` and the allowed range."""
 
     def parse(text: str) -> float:
+        from antagonist.validation import Bounds, check_number
+
         try:
             value = float(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
         try:
-            return check_number("", value, bounds, unit)
+            return check_number("", value, Bounds(**bounds), unit)
         except ValidationError as err:
             raise argparse.ArgumentTypeError(err.message) from None
 
@@ -64,8 +66,8 @@ def integer(low: int) -> Callable[[str], int]:
     return parse
 
 
-ANGLE = number(Bounds(), "rad")
-ACTIVATION = number(UNIT_INTERVAL)
+ANGLE = number("rad")
+ACTIVATION = number(ge=0.0, le=1.0)
 
 
 def add_params(p: argparse.ArgumentParser):
@@ -80,17 +82,25 @@ def add_params(p: argparse.ArgumentParser):
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
+def _numpy(*names: str) -> tuple[type, ...]:
+    """numpy's types ``names`` (``"ndarray"``, ``"floating"``), or none while numpy is not
+    loaded: no value can be a numpy object then, and importing numpy to learn that would
+    cost commands that never use it (``list``) a tenth of a second."""
+    np = sys.modules.get("numpy")
+    return () if np is None else tuple(getattr(np, name) for name in names)
+
+
 def clean(value):
     """JSON-ready: numpy scalars to Python, non-finite floats to None, complex to {real, imag}."""
     if isinstance(value, dict):
         return {k: clean(v) for k, v in value.items()}
-    if isinstance(value, list | tuple | np.ndarray):
+    if isinstance(value, (list, tuple, *_numpy("ndarray"))):
         return [clean(v) for v in value]
-    if isinstance(value, complex | np.complexfloating):
+    if isinstance(value, (complex, *_numpy("complexfloating"))):
         return {"real": clean(value.real), "imag": clean(value.imag)}
-    if isinstance(value, bool | np.bool_):
+    if isinstance(value, (bool, *_numpy("bool_"))):
         return bool(value)
-    if isinstance(value, float | np.floating):
+    if isinstance(value, (float, *_numpy("floating"))):
         return float(value) if math.isfinite(value) else None
     return value
 
@@ -137,7 +147,7 @@ def emit(args, record: dict, units: dict, title: str):
     print(title)
     width = max(len(k) for k in record)
     for key, value in record.items():
-        text = ", ".join(map(fmt, value)) if isinstance(value, np.ndarray | list) else fmt(value)
+        text = ", ".join(map(fmt, value)) if isinstance(value, (list, *_numpy("ndarray"))) else fmt(value)
         unit = units.get(key, "")
         print(f"  {key:<{width}}  {text}" + (f" [{unit}]" if unit else ""))
 
@@ -146,8 +156,8 @@ def fmt(v) -> str:
     """One value of the human-readable output."""
     if v is None:
         return "-"
-    if isinstance(v, bool | np.bool_ | str):
+    if isinstance(v, (bool, str, *_numpy("bool_"))):
         return str(v)
-    if isinstance(v, complex | np.complexfloating):
+    if isinstance(v, (complex, *_numpy("complexfloating"))):
         return f"{v.real:.6g}{v.imag:+.6g}j"
     return f"{v:.6g}"

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from antagonist.cli.common import ACTIVATION, ANGLE, EXIT_INFEASIBLE, add_params, emit, number
-from antagonist.validation import Bounds
 
 STABILITY_KEYS = (
     "effective_stiffness",
@@ -55,21 +54,16 @@ def add_parser(subparsers):
     given.add_argument("--a1", type=ACTIVATION, help="extensor activation in [0, 1]; solve a2")
     given.add_argument("--a2", type=ACTIVATION, help="flexor activation in [0, 1]; solve a1")
     given.add_argument(
-        "--stiffness",
-        type=number(Bounds(gt=0.0), "Nm/rad"),
-        help="wanted joint stiffness [Nm/rad], > 0; solve a1 and a2",
+        "--stiffness", type=number("Nm/rad", gt=0.0), help="wanted joint stiffness [Nm/rad], > 0; solve a1 and a2"
     )
     p.add_argument(
         "--load-force",
-        type=number(Bounds(), "N"),
+        type=number("N"),
         default=0.0,
         help="tip force F_L [N], positive pushes the lever down (default 0)",
     )
     p.add_argument(
-        "--load-mass",
-        type=number(Bounds(ge=0.0), "kg"),
-        default=0.0,
-        help="point mass at the lever tip [kg], >= 0 (default 0)",
+        "--load-mass", type=number("kg", ge=0.0), default=0.0, help="point mass at the lever tip [kg], >= 0 (default 0)"
     )
     add_params(p)
     p.set_defaults(run=command)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from antagonist.cli.common import ACTIVATION, ANGLE, add_params, emit, number
-from antagonist.validation import Bounds
 
 UNITS = {
     "alpha": "rad",
@@ -29,7 +28,7 @@ def add_parser(subparsers):
         epilog="The default --params is calibrated, the preset of the shipped scenarios (it was paper before).",
     )
     p.add_argument("--alpha", type=ANGLE, required=True, help="joint angle [rad], 0 = horizontal")
-    p.add_argument("--omega", type=number(Bounds(), "rad/s"), default=0.0, help="angular velocity [rad/s] (default 0)")
+    p.add_argument("--omega", type=number("rad/s"), default=0.0, help="angular velocity [rad/s] (default 0)")
     p.add_argument("--a1", type=ACTIVATION, required=True, help="extensor (M1) activation in [0, 1]")
     p.add_argument("--a2", type=ACTIVATION, required=True, help="flexor (M2) activation in [0, 1]")
     add_params(p)
