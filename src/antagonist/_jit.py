@@ -58,6 +58,7 @@ import contextlib
 import functools
 import hashlib
 import importlib.resources
+import importlib.util
 import os
 import re
 import shutil
@@ -99,6 +100,53 @@ _TAG_TEXT = "Signature: 8a477f597d28d172789f06886806bc55\n# antagonist: compiled
 
 class CompileCacheWarning(RuntimeWarning):
     """No writable cache folder: compiled code is kept in memory for this process only."""
+
+
+# ----------------------------------------------------------------------------- start-up
+
+
+def _import_arraymath_without_scipy_linalg():
+    """Import ``numba.np.arraymath`` without its probe's import of ``scipy.linalg``.
+
+    The first compilation or cache load of a process refreshes numba's CPU target
+    (``BaseContext.refresh``, which calls ``CPUContext.load_additional_registries``), and
+    that imports ``numba.np.arraymath``, whose module body probes for BLAS with
+    ``_HAVE_BLAS = _check_blas()``: ``numba.np.linalg.ensure_blas()``, i.e. ``import
+    scipy.linalg.cython_blas``, which runs the whole of ``scipy.linalg``'s ``__init__``
+    (a quarter of a second, about a sixth of ``antagonist run``; no kernel here uses
+    BLAS). ``_HAVE_BLAS`` only picks ``np.dot`` over a plain loop for the inner products
+    of ``np.correlate`` and ``np.convolve``, and every kernel that does use BLAS or LAPACK
+    still calls the real ``ensure_blas``/``ensure_lapack`` when it is compiled. So the
+    module is imported here with ``ensure_blas`` replaced for that one call by a check that
+    scipy is installed, which gives ``_HAVE_BLAS`` the same value without importing it.
+    Nothing is done if the module is loaded already or numba's layout differs.
+    """
+    if "numba.np.arraymath" in sys.modules:
+        return
+    try:
+        from numba.np import linalg
+    except ImportError:
+        return
+    real = getattr(linalg, "ensure_blas", None)
+    if real is None:
+        return
+
+    def scipy_installed():
+        if importlib.util.find_spec("scipy") is None:
+            raise ImportError("scipy is required for linear algebra")
+
+    linalg.ensure_blas = scipy_installed
+    try:
+        from numba.np import arraymath
+    except ImportError:
+        return
+    finally:
+        linalg.ensure_blas = real
+    if getattr(arraymath, "ensure_blas", None) is scipy_installed:
+        arraymath.ensure_blas = real
+
+
+_import_arraymath_without_scipy_linalg()
 
 
 # ----------------------------------------------------------------------------- the digest
