@@ -240,7 +240,7 @@ def test_simulation_result_writers_are_atomic(tmp_path, monkeypatch, low_result)
         fh.write("0,1,2\n")
         full_disk()
 
-    monkeypatch.setattr(np, "savetxt", half_then_full_disk)
+    monkeypatch.setattr("antagonist.engine.results.write_csv_rows", half_then_full_disk)
     with pytest.raises(OSError, match="No space"):
         low_result.to_csv(csv)
     monkeypatch.setattr(outputs.os, "replace", full_disk)  # the rename itself fails
@@ -454,7 +454,7 @@ def test_full_disk_while_writing_the_csv(tmp_path, monkeypatch, capsys, simulate
         fh.write("0,0.1,0.2\n" * 100)
         full_disk()
 
-    monkeypatch.setattr(np, "savetxt", half_then_full_disk)
+    monkeypatch.setattr("antagonist.engine.results.write_csv_rows", half_then_full_disk)
     code, _, err = call(capsys, ["run", "fig3-low", "--out", out])
     assert code == 1
     assert_one_line(err, "antagonist run: error: cannot write the output ([Errno 28] No space left on device)")
