@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from antagonist.viz.plotting import ALPHA_LABEL, K_LABEL, TIME_LABEL, add_caption, pyplot
+from antagonist.viz.canvas import subplots
+from antagonist.viz.plotting import ALPHA_LABEL, K_LABEL, TIME_LABEL, add_caption
 
 __all__ = [
     "AMBIGUITY_FIGURES",
@@ -34,8 +35,7 @@ def _footer(fig, footer):
 
 def table3_load_mass(a1, printed, with_weight, without_weight, *, footer: str | None = None):
     """Table 3's a2 for each a1: as printed, with the tip mass's weight in τ_G, and without it."""
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(6.5, 3.6), constrained_layout=True)
+    fig, ax = subplots(figsize=(6.5, 3.6), constrained_layout=True)
     x = np.arange(3)
     for k, (vals, label) in enumerate(
         (
@@ -56,8 +56,7 @@ def table3_load_mass(a1, printed, with_weight, without_weight, *, footer: str | 
 
 def vmax_fig3c(runs, alpha_star, *, footer: str | None = None):
     """Fig. 3c per preset: ``runs`` is ``[(preset, V_max, time, alpha), ...]`` (``paper``, ``calibrated``)."""
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(6.5, 3.6), constrained_layout=True)
+    fig, ax = subplots(figsize=(6.5, 3.6), constrained_layout=True)
     colours = {"paper": "tab:red", "calibrated": "k"}
     for p, v_max, time, alpha in runs:
         ax.plot(time, alpha, color=colours[p], lw=1.0, label=f"{p} (V_max = {v_max:.4g} m/s)")
@@ -72,8 +71,7 @@ def vmax_fig3c(runs, alpha_star, *, footer: str | None = None):
 
 def appendix_b(alpha, viscosity, viscosity_as_printed, b_max, *, footer: str | None = None):
     """The joint viscosity over α, ours and Appendix B's as printed, against Table 1's ``b_max``."""
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(6.5, 3.6), constrained_layout=True)
+    fig, ax = subplots(figsize=(6.5, 3.6), constrained_layout=True)
     ax.semilogy(alpha, viscosity, color="k", label="B = −∂τ/∂ω (ours, carries r²)")
     ax.semilogy(
         alpha, viscosity_as_printed, color="tab:red", ls="--", label="Appendix B as printed (one r missing: B / r)"
@@ -89,8 +87,7 @@ def appendix_b(alpha, viscosity, viscosity_as_printed, b_max, *, footer: str | N
 
 def eq15(time, a_alpha1, a_alpha2, error, *, footer: str | None = None):
     """The two position activations and the error over a stretch of Fig. 7."""
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(6.5, 3.2), constrained_layout=True)
+    fig, ax = subplots(figsize=(6.5, 3.2), constrained_layout=True)
     ax.plot(time, a_alpha1, color="tab:red", label="a_α,1 = |drive| · I")
     ax.plot(time, a_alpha2, color="tab:blue", label="a_α,2 = |drive| · (1 − I)")
     ax.plot(time, error * 10, color="0.5", lw=0.8, label="10 · e [rad]")
@@ -105,8 +102,7 @@ def eq15(time, a_alpha1, a_alpha2, error, *, footer: str | None = None):
 
 def adaptation_gain(runs, *, footer: str | None = None):
     """K* over Fig. 8 per gain preset: ``runs`` is ``[(gains, c_S, max K*_S, time, k_star), ...]``."""
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(7.5, 3.6), constrained_layout=True)
+    fig, ax = subplots(figsize=(7.5, 3.6), constrained_layout=True)
     colours = {"paper": "tab:red", "sample-sum": "k"}
     for gains, c_s, k_s_max, time, k_star in runs:
         ax.plot(
@@ -126,8 +122,7 @@ def adaptation_gain(runs, *, footer: str | None = None):
 
 def offset_sign(runs, reference, *, footer: str | None = None):
     """α over Fig. 7 per sign of (12): ``runs`` is ``[(sign, time, alpha), ...]``; ``reference`` is α*."""
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(6.5, 3.6), constrained_layout=True)
+    fig, ax = subplots(figsize=(6.5, 3.6), constrained_layout=True)
     colours = {"compliant": "k", "printed": "tab:red"}
     for sign, time, alpha in runs:
         label = f"Δα = {'−' if sign == 'compliant' else '+'}τ_L/K* ({sign})"
@@ -143,8 +138,7 @@ def offset_sign(runs, reference, *, footer: str | None = None):
 
 def algebraic_loop(runs, *, footer: str | None = None):
     """The co-activation a_K over a stretch of Fig. 7 per treatment: ``runs`` is ``[(loop, time, a_k), ...]``."""
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(6.5, 3.6), constrained_layout=True)
+    fig, ax = subplots(figsize=(6.5, 3.6), constrained_layout=True)
     colours = {"delay": "tab:red", "solve": "k"}
     for loop, time, a_k in runs:
         ax.plot(time, a_k, color=colours[loop], lw=0.8, label=f"a_K, loop '{loop}'")
@@ -159,8 +153,7 @@ def algebraic_loop(runs, *, footer: str | None = None):
 def collision(runs, obstacle, *, footer: str | None = None):
     """α and τ_L around the Fig. 8 collision per variant: ``runs`` is
     ``[(derivative, sample_rate, time, alpha, load_torque), ...]``; ``obstacle`` its angle [rad]."""
-    plt = pyplot()
-    fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(7.5, 5.2), constrained_layout=True)
+    fig, (ax1, ax2) = subplots(2, 1, sharex=True, figsize=(7.5, 5.2), constrained_layout=True)
     colours = {("velocity", 1000.0): "tab:orange", ("velocity", 2000.0): "k", ("backward", 2000.0): "tab:red"}
     for deriv, rate, t, alpha, load_torque in runs:
         c = colours[deriv, rate]
@@ -180,8 +173,7 @@ def collision(runs, obstacle, *, footer: str | None = None):
 def joint_limits(free, stops, limits, *, footer: str | None = None):
     """α of Fig. 3a without and with the hard stops: ``free`` and ``stops`` are ``(time, alpha)``;
     ``limits`` the ends of the working range."""
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(6.5, 3.6), constrained_layout=True)
+    fig, ax = subplots(figsize=(6.5, 3.6), constrained_layout=True)
     ax.plot(*free, color="tab:red", lw=1.0, label="no stops")
     ax.plot(*stops, color="k", lw=1.0, label="hard stops (ours, default)")
     for lim in limits:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from antagonist.viz.canvas import subplots
 from antagonist.viz.plotting import (
     ALPHA_LABEL,
     K_LABEL,
@@ -22,7 +23,6 @@ from antagonist.viz.plotting import (
     plot_position,
     plot_position_activations,
     plot_stiffness,
-    pyplot,
     shade_phases,
 )
 
@@ -84,9 +84,8 @@ def draw_fig2a(alpha, forces, passive, *, plant, label: str):
     because ΔL_2 = L_off,2 − r α (eq. 1). Dashed verticals at α_min, 0 and α_max mark the
     contributions at three joint positions.
     """
-    plt = pyplot()
     n1, n2 = forces
-    fig, ax = plt.subplots(figsize=(6.5, 4.2), constrained_layout=True)
+    fig, ax = subplots(figsize=(6.5, 4.2), constrained_layout=True)
     ax.plot(alpha, n1, color="k", lw=1.6, label="M1 (extensor), a1 = 1")
     ax.plot(alpha, n2, color="0.55", lw=1.6, label="M2 (flexor), a2 = 1")
     ax.plot(alpha, passive[0], color="k", lw=0.8, ls=":", label="M1 passive part")
@@ -116,9 +115,8 @@ def draw_fig2b(alpha, stiffness, *, plant, label: str):
     jump near 0.83 rad where M2 leaves its active force-length curve; maximal
     co-activation is black.
     """
-    plt = pyplot()
     j = plant.joint
-    fig, ax = plt.subplots(figsize=(6.5, 4.2), constrained_layout=True)
+    fig, ax = subplots(figsize=(6.5, 4.2), constrained_layout=True)
     for level, k in stiffness.items():
         x, y = _break_jumps(alpha, k, tol=1.0)
         grey = "k" if level == 1.0 else str(0.75 - 0.6 * level)
@@ -152,9 +150,8 @@ def draw_fig3(res, portrait, *, case: str, letter: str, tip_force: float, alpha_
         ranges (:func:`antagonist.experiments.paper_figures.fig3_limits`) so that their
         oscillations compare at a glance; by default matplotlib's own.
     """
-    plt = pyplot()
     scenario = res.scenario
-    fig, (ax_t, ax_p) = plt.subplots(
+    fig, (ax_t, ax_p) = subplots(
         2, 1, figsize=(6.2, 7.8), constrained_layout=True, gridspec_kw={"height_ratios": [1, 1.3]}
     )
     ax_t.plot(res.time, res.alpha, color="k", lw=1.2, label="α")
@@ -255,8 +252,7 @@ def control_columns(res) -> dict:
 
 def draw_fig7a(res):
     """Fig. 7a from a run of the Fig. 7 scenario: α with its references, K* and K_comp, and the sinusoidal load."""
-    plt = pyplot()
-    fig, axes = plt.subplots(
+    fig, axes = subplots(
         3, 1, sharex=True, figsize=(7.5, 7.0), constrained_layout=True, gridspec_kw={"height_ratios": [1.3, 1.1, 0.7]}
     )
     plot_position(res, axes[0])
@@ -274,8 +270,7 @@ def draw_fig7b(res):
     """Fig. 7b from a run of the Fig. 7 scenario, on two stacked panels: the position
     activations a_α1, a_α2 (one muscle at a time; top), and the co-activation a_K with the
     activations a1, a2 the muscles receive (bottom)."""
-    plt = pyplot()
-    fig, (ax_p, ax_m) = plt.subplots(2, 1, sharex=True, figsize=(7.5, 5.6), constrained_layout=True)
+    fig, (ax_p, ax_m) = subplots(2, 1, sharex=True, figsize=(7.5, 5.6), constrained_layout=True)
     plot_position_activations(res, ax_p)
     plot_muscle_activations(res, ax_m, a_k=True)
     ax_m.set_xlabel(TIME_LABEL)
@@ -323,8 +318,7 @@ def draw_fig8(res):
     stiffness controller's output a_K before the Renshaw cell's saturation; the obstacle
     is drawn over the window in which it exists. The title names the gain preset.
     """
-    plt = pyplot()
-    fig, axes = plt.subplots(
+    fig, axes = subplots(
         5,
         1,
         sharex=True,

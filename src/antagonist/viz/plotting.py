@@ -1,16 +1,15 @@
 """Drawing functions: they take results and axes and draw; they compute no physics.
 
-Every axis is labelled with its quantity and unit. Matplotlib is imported lazily, with
-the non-interactive Agg backend unless another backend was chosen already.
+Every axis is labelled with its quantity and unit. A function here that makes its own
+figure makes it with :func:`~antagonist.viz.canvas.subplots`: pyplot's when pyplot is
+loaded, else a bare ``Figure`` on the Agg canvas (:mod:`antagonist.viz.canvas`).
 """
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
-from antagonist.outputs import atomic_path
+from antagonist.viz.canvas import SAVE_STYLE, pyplot, save_figure, subplots
 
 __all__ = [
     "SAVE_STYLE",
@@ -26,30 +25,13 @@ __all__ = [
     "pyplot",
     "save_figure",
     "shade_phases",
+    "subplots",
 ]
 
 ALPHA_LABEL = "joint angle α [rad]"
 OMEGA_LABEL = "angular velocity ω [rad/s]"
 K_LABEL = "joint stiffness K [Nm/rad]"
 TIME_LABEL = "time t [s]"
-
-#: rcParams in force while a figure is saved. ``svg.hashsalt``: matplotlib names the clip
-#: paths and other shared elements of an SVG by hashing a salt, random by default, so two
-#: saves of one figure would differ; a fixed salt makes them byte-identical.
-#: ``svg.fonttype = "none"``: text is written as ``<text>`` elements, not as glyph paths,
-#: so that labels stay editable (and searchable) in an SVG handed to a journal or an editor.
-SAVE_STYLE = {"svg.hashsalt": "antagonist", "svg.fonttype": "none"}
-
-
-def pyplot():
-    """matplotlib.pyplot, on the Agg backend if none was selected."""
-    import matplotlib
-
-    if "matplotlib.pyplot" not in __import__("sys").modules:
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def _switch_lines(ax, result):
@@ -65,11 +47,10 @@ def plot_time_series(result, axes=None, *, title: str | None = None):
     activation dynamics (signals ``u1``, ``u2``) gets a third axis with the excitations u
     (dashed) and the activations a at the muscles (solid).
     """
-    plt = pyplot()
     dynamics = "u1" in result.signals
     if axes is None:
         rows = 3 if dynamics else 2
-        _fig, axes = plt.subplots(rows, 1, sharex=True, figsize=(7, 5 + 2 * (rows - 2)), constrained_layout=True)
+        _fig, axes = subplots(rows, 1, sharex=True, figsize=(7, 5 + 2 * (rows - 2)), constrained_layout=True)
     ax_a, ax_k = axes[0], axes[1]
     sc = result.scenario
     ax_a.plot(result.time, result.alpha, color="k", lw=1.2, label="α")
@@ -116,9 +97,8 @@ def plot_phase_portrait(
     is shaded, its ends drawn dash-dot and labelled as the joint's hard stops when ``stops``;
     ``equilibrium`` (an angle) is marked by a dashed vertical line. A legend names what is drawn.
     """
-    plt = pyplot()
     if ax is None:
-        _, ax = plt.subplots(figsize=(6, 5), constrained_layout=True)
+        _, ax = subplots(figsize=(6, 5), constrained_layout=True)
     aa, ww = np.meshgrid(portrait.alpha, portrait.omega)
     # Normalise in axis units so that arrow directions are true on the plot.
     sa = np.ptp(portrait.alpha)
@@ -330,68 +310,3 @@ def add_caption(fig, text: str):
     room = (len(lines) * 7 * 1.35 + 6) / 72 / height_in
     fig.get_layout_engine().set(rect=(0, room, 1, 1 - room))
     fig.text(0.01, 0.004, "\n".join(lines), fontsize=7, color="0.3", ha="left", va="bottom")
-
-
-#: Decimals (of the figure's width and height) the axes' positions are rounded to for the
-#: vector formats: a ten-millionth of a pixel, far below the 6 decimals of a point an SVG shows.
-LAYOUT_DECIMALS = 10
-
-#: Formats saved with the layout rounded (see :func:`_freeze_layout`).
-VECTOR_FORMATS = frozenset({"svg", "svgz", "pdf", "eps", "ps"})
-
-
-def _freeze_layout(fig, dpi: float):
-    """Run the figure's layout engine once at ``dpi``, round the axes' positions, switch it off.
-
-    The constrained layout solves for the axes' positions anew at every draw, and its
-    solution varies in the last bits from process to process (with the memory layout,
-    hence with ``PYTHONHASHSEED``). Those bits reach an SVG through its clip-path ids
-    (hashes of the full-precision clip rectangles) and, near a rounding boundary, its
-    printed coordinates; rounded and fixed, the positions are the same in every run.
-    Raster images are saved before this, with the layout as solved: they do not show
-    the last bits, and the rounding could move a few anti-aliased pixels of dense curves.
-    """
-    if fig.get_layout_engine() is None:
-        return
-    screen_dpi = fig.dpi
-    fig.set_dpi(dpi)  # text extents, hence the layout, depend on the resolution
-    try:
-        fig.draw_without_rendering()
-    finally:
-        fig.set_dpi(screen_dpi)
-    for ax in fig.axes:
-        for which in ("original", "active"):
-            bounds = np.round(ax.get_position(original=which == "original").bounds, LAYOUT_DECIMALS)
-            ax.set_position(bounds.tolist(), which=which)
-    fig.set_layout_engine("none")
-
-
-def save_figure(fig, path: str | Path, *, formats=("png",), dpi: int = 150) -> list[Path]:
-    """Save ``fig`` as ``path`` with each suffix in ``formats``, atomically, then close it.
-
-    Each file is written to a temporary name and renamed into place
-    (:mod:`antagonist.outputs`): a failed save (a full disk, Ctrl-C) leaves the previous
-    file, if any, and no temporary file; the figure is closed either way. Metadata that
-    would change between runs (creation date, software version) is left out, vector
-    formats are saved with the layout rounded (:func:`_freeze_layout`), after the raster
-    ones, and :data:`SAVE_STYLE` fixes the salt of the SVG ids, so that repeated runs
-    give identical files.
-    """
-    plt = pyplot()
-    base = Path(path)
-    written: dict[str, Path] = {}
-    raster = [fmt for fmt in formats if fmt not in VECTOR_FORMATS]
-    vector = [fmt for fmt in formats if fmt in VECTOR_FORMATS]
-    try:
-        with plt.rc_context(SAVE_STYLE):
-            for fmt in [*raster, *vector]:
-                if vector and fmt == vector[0]:
-                    _freeze_layout(fig, dpi)
-                target = base.with_suffix("." + fmt)
-                meta = {"Software": None} if fmt == "png" else {"Date": None, "Creator": None} if fmt == "svg" else {}
-                with atomic_path(target) as tmp:
-                    fig.savefig(tmp, format=fmt, dpi=dpi, metadata=meta)
-                written[fmt] = target
-    finally:
-        plt.close(fig)
-    return [written[fmt] for fmt in dict.fromkeys(formats)]

@@ -15,7 +15,8 @@ from typing import NamedTuple
 import numpy as np
 
 from antagonist._version import __version__
-from antagonist.viz.plotting import ALPHA_LABEL, K_LABEL, add_caption, pyplot
+from antagonist.viz.canvas import subplots
+from antagonist.viz.plotting import ALPHA_LABEL, K_LABEL, add_caption
 
 __all__ = ["SWEEP_FIGURES", "SweepFigure", "plot_sweep"]
 
@@ -31,11 +32,10 @@ class SweepFigure(NamedTuple):
 def plot_sweep(ds, spec):
     """The generic figure: each metric against the first axis, one line per value of the second;
     a colour map over the first two axes when the second has more than 8 values."""
-    plt = pyplot()
     metrics = [m.name for m in spec.metrics]
     x_axis = spec.axes[0]
     heat = spec.mode == "grid" and len(spec.axes) == 2 and len(spec.axes[1].values) > 8
-    fig, axes = plt.subplots(
+    fig, axes = subplots(
         len(metrics), 1, figsize=(7, (3.2 if heat else 2.6) * len(metrics)), squeeze=False, constrained_layout=True
     )
     for ax, name in zip(axes[:, 0], metrics, strict=True):
@@ -95,8 +95,7 @@ def _caption(fig, ds, note: str = ""):
 
 def adaptive_frequency(ds, spec):
     """K* (peak and mean under the load) and the position error against load frequency, per amplitude."""
-    plt = pyplot()
-    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(7.5, 8.0), constrained_layout=True)
+    fig, axes = subplots(3, 1, sharex=True, figsize=(7.5, 8.0), constrained_layout=True)
     freq = ds["frequency"].values
     for amp in ds["amplitude"].values:
         sel = ds.sel(amplitude=amp)
@@ -130,8 +129,7 @@ def adaptive_frequency(ds, spec):
 
 def damping(ds, spec):
     """Damping ratio (linearisation and simulation) and settling time against co-activation a1."""
-    plt = pyplot()
-    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(7.0, 8.0), constrained_layout=True)
+    fig, axes = subplots(3, 1, sharex=True, figsize=(7.0, 8.0), constrained_layout=True)
     a1 = ds["a1"].values
     for i, params in enumerate(ds["params"].values):
         sel = ds.sel(params=params)
@@ -155,8 +153,7 @@ def damping(ds, spec):
 
 def stiffness_range(ds, spec):
     """The band of reachable stiffness over the joint angle, per load."""
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(7.0, 4.5), constrained_layout=True)
+    fig, ax = subplots(figsize=(7.0, 4.5), constrained_layout=True)
     alpha = ds["alpha_star"].values
     for i, force in enumerate(ds["load_force"].values):
         sel = ds.sel(load_force=force)

@@ -1,0 +1,125 @@
+"""Making figures without pyplot, and saving them atomically with the same bytes on every run.
+
+:func:`subplots` makes a figure with pyplot when pyplot is loaded, so that it shows as
+usual (``plt.show()``, a notebook); otherwise, as in the command line, as a bare
+``matplotlib.figure.Figure`` on the Agg canvas: no pyplot to import, no GUI, no figure
+manager that keeps it alive until it is closed. :func:`save_figure` writes each format
+atomically. Matplotlib is imported when a figure is made, not with this module. Everything
+here is importable from :mod:`antagonist.viz.plotting`, its earlier home, too.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from antagonist.outputs import atomic_path
+
+__all__ = ["LAYOUT_DECIMALS", "SAVE_STYLE", "VECTOR_FORMATS", "pyplot", "save_figure", "subplots"]
+
+
+def pyplot():
+    """matplotlib.pyplot, on the Agg backend if none was selected."""
+    import matplotlib
+
+    if "matplotlib.pyplot" not in sys.modules:
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+_GRID_KEYS = ("sharex", "sharey", "squeeze", "width_ratios", "height_ratios", "subplot_kw", "gridspec_kw")
+
+
+def subplots(nrows: int = 1, ncols: int = 1, **kwargs):
+    """``(figure, axes)`` as ``pyplot.subplots`` gives them (same arguments); pyplot's figure
+    if pyplot is loaded, else a ``matplotlib.figure.Figure`` on an Agg canvas (module doc)."""
+    grid = {key: kwargs.pop(key) for key in _GRID_KEYS if key in kwargs}
+    plt = sys.modules.get("matplotlib.pyplot")
+    if plt is not None:
+        fig = plt.figure(**kwargs)
+    else:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        fig = Figure(**kwargs)
+        FigureCanvasAgg(fig)
+    return fig, fig.subplots(nrows, ncols, **grid)
+
+
+#: rcParams in force while a figure is saved. ``svg.hashsalt``: matplotlib names the clip
+#: paths and other shared elements of an SVG by hashing a salt, random by default, so two
+#: saves of one figure would differ; a fixed salt makes them byte-identical.
+#: ``svg.fonttype = "none"``: text is written as ``<text>`` elements, not as glyph paths,
+#: so that labels stay editable (and searchable) in an SVG handed to a journal or an editor.
+SAVE_STYLE = {"svg.hashsalt": "antagonist", "svg.fonttype": "none"}
+
+
+#: Decimals (of the figure's width and height) the axes' positions are rounded to for the
+#: vector formats: a ten-millionth of a pixel, far below the 6 decimals of a point an SVG shows.
+LAYOUT_DECIMALS = 10
+
+#: Formats saved with the layout rounded (see :func:`_freeze_layout`).
+VECTOR_FORMATS = frozenset({"svg", "svgz", "pdf", "eps", "ps"})
+
+
+def _freeze_layout(fig, dpi: float):
+    """Run the figure's layout engine once at ``dpi``, round the axes' positions, switch it off.
+
+    The constrained layout solves for the axes' positions anew at every draw, and its
+    solution varies in the last bits from process to process (with the memory layout,
+    hence with ``PYTHONHASHSEED``). Those bits reach an SVG through its clip-path ids
+    (hashes of the full-precision clip rectangles) and, near a rounding boundary, its
+    printed coordinates; rounded and fixed, the positions are the same in every run.
+    Raster images are saved before this, with the layout as solved: they do not show
+    the last bits, and the rounding could move a few anti-aliased pixels of dense curves.
+    """
+    if fig.get_layout_engine() is None:
+        return
+    screen_dpi = fig.dpi
+    fig.set_dpi(dpi)  # text extents, hence the layout, depend on the resolution
+    try:
+        fig.draw_without_rendering()
+    finally:
+        fig.set_dpi(screen_dpi)
+    for ax in fig.axes:
+        for which in ("original", "active"):
+            bounds = np.round(ax.get_position(original=which == "original").bounds, LAYOUT_DECIMALS)
+            ax.set_position(bounds.tolist(), which=which)
+    fig.set_layout_engine("none")
+
+
+def save_figure(fig, path: str | Path, *, formats=("png",), dpi: int = 150) -> list[Path]:
+    """Save ``fig`` as ``path`` with each suffix in ``formats``, atomically, then close it.
+
+    Each file is written to a temporary name and renamed into place
+    (:mod:`antagonist.outputs`): a failed save (a full disk, Ctrl-C) leaves the previous
+    file, if any, and no temporary file; the figure is closed either way. Metadata that
+    would change between runs (creation date, software version) is left out, vector
+    formats are saved with the layout rounded (:func:`_freeze_layout`), after the raster
+    ones, and :data:`SAVE_STYLE` fixes the salt of the SVG ids, so that repeated runs
+    give identical files.
+    """
+    import matplotlib
+
+    base = Path(path)
+    written: dict[str, Path] = {}
+    raster = [fmt for fmt in formats if fmt not in VECTOR_FORMATS]
+    vector = [fmt for fmt in formats if fmt in VECTOR_FORMATS]
+    try:
+        with matplotlib.rc_context(SAVE_STYLE):
+            for fmt in [*raster, *vector]:
+                if vector and fmt == vector[0]:
+                    _freeze_layout(fig, dpi)
+                target = base.with_suffix("." + fmt)
+                meta = {"Software": None} if fmt == "png" else {"Date": None, "Creator": None} if fmt == "svg" else {}
+                with atomic_path(target) as tmp:
+                    fig.savefig(tmp, format=fmt, dpi=dpi, metadata=meta)
+                written[fmt] = target
+    finally:
+        if "matplotlib.pyplot" in sys.modules:  # a figure pyplot made: let it go
+            sys.modules["matplotlib.pyplot"].close(fig)
+    return [written[fmt] for fmt in dict.fromkeys(formats)]
