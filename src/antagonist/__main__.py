@@ -1,7 +1,5 @@
 """``python -m antagonist``: the command-line interface."""
 
-import sys
+from antagonist.cli import console
 
-from antagonist.cli import main
-
-sys.exit(main())
+console()

@@ -11,9 +11,10 @@ the unit of each) and nothing else: progress and log lines go to stderr.
 command lives in its own module (``stiffness``, ``equilibrium``, ``run``, ``reproduce``,
 ``sweep``, ``export``, ``list``) with an ``add_parser(subparsers)`` and a ``command(args)``. Commands import
 the simulation, numba and matplotlib only when they run, so building the parser (and
-``--help``, ``--version``) stays cheap.
+``--help``, ``--version``) stays cheap. :func:`console` is the ``antagonist`` command itself:
+:func:`main` on ``sys.argv``, then a quick end of the process.
 """
 
-from antagonist.cli.app import main
+from antagonist.cli.app import console, main
 
-__all__ = ["main"]
+__all__ = ["console", "main"]

@@ -1,7 +1,5 @@
 """``python -m antagonist.cli``: the command-line interface."""
 
-import sys
+from antagonist.cli import console
 
-from antagonist.cli import main
-
-sys.exit(main())
+console()

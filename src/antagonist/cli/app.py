@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import atexit
 import os
 import re
 import sys
@@ -14,7 +15,11 @@ from antagonist.cli import list as list_command
 from antagonist.cli.common import EXIT_FAILURE, EXIT_INFEASIBLE, EXIT_INTERRUPTED, EXIT_USAGE
 from antagonist.errors import AntagonistError, ValidationError
 
-__all__ = ["build_parser", "main"]
+TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing, which --help does not need
+if TYPE_CHECKING:
+    from typing import NoReturn
+
+__all__ = ["build_parser", "console", "main"]
 
 UNITS_HELP = (
     "All quantities in SI units: angles in rad, angular velocities in rad/s, torques in "
@@ -86,3 +91,31 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as err:  # a full disk, a vanished directory, no permission
         print(f"{parser.prog} {args.command}: error: cannot write the output ({err})", file=sys.stderr)
         return EXIT_FAILURE
+
+
+def console() -> NoReturn:
+    """The ``antagonist`` command (its console script, ``python -m antagonist``): :func:`main`
+    on ``sys.argv``, then the end of the process.
+
+    It ends the way the interpreter does (other threads joined, ``atexit`` handlers run,
+    stdout and stderr flushed), except that it skips the teardown after that, in which
+    Python frees every module and object one by one: after ``run`` that teardown took 0.2
+    to 0.35 s of CPU, a fifth of the process, mostly numba's and matplotlib's objects.
+    Every file a command writes is closed by then. :func:`main` itself returns, for
+    callers in Python; ``--help``, ``--version`` and bad arguments end through argparse's
+    ``SystemExit``, the usual way.
+    """
+    status = int(main() or 0)
+    threading = sys.modules.get("threading")
+    shutdown, exit_handlers = getattr(threading, "_shutdown", None), getattr(atexit, "_run_exitfuncs", None)
+    if (threading is not None and shutdown is None) or exit_handlers is None:  # another Python: the usual way
+        sys.exit(status)
+    if shutdown is not None:
+        shutdown()  # what the interpreter does first: join the other (non-daemon) threads
+    exit_handlers()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed pipe or stream: nothing more can be said
+            status = status or EXIT_FAILURE
+    os._exit(status)
