@@ -11,8 +11,10 @@ script starts it: the function ``[project.scripts]`` names in the tree's
 ``pyproject.toml`` (beside its ``src``; ``antagonist.cli:main`` if there is none), with
 ``PYTHONPATH`` pointing at the tree. Both trees are run once per command first, untimed, so that the
 compiled-kernel cache (``$NUMBA_CACHE_DIR``, or the user cache folder) is warm and the
-``.pyc`` files exist; then the timed runs alternate between the trees (which one goes
-first alternates too), so that a change in the machine's load hits both alike.
+bytecode of every module is compiled, as an installed package's is; the bytecode goes
+to a scratch folder (``PYTHONPYCACHEPREFIX``, even if ``PYTHONDONTWRITEBYTECODE`` is set),
+so neither tree is written to. Then the timed runs alternate between the trees (which one
+goes first alternates too), so that a change in the machine's load hits both alike.
 
 Printed per command: the median wall time and the median CPU time (user + system of the
 process, POSIX only) of each tree, and old / new, the factor by which this tree is
@@ -77,7 +79,8 @@ def run_once(src: Path, args: list[str], scratch: Path) -> tuple[float, float]:
     """(wall [s], CPU [s]) of one process running the command line on ``src``."""
     out = Path(tempfile.mkdtemp(dir=scratch)) / "out"
     argv = [a.replace("{out}", str(out)) for a in args]
-    env = {**os.environ, "PYTHONPATH": str(src)}
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env.update(PYTHONPATH=str(src), PYTHONPYCACHEPREFIX=str(scratch / "pycache"))
     cpu = _children_cpu()
     start = time.perf_counter()
     done = subprocess.run([sys.executable, "-c", entry_code(src), *argv], env=env, capture_output=True, text=True)

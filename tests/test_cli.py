@@ -99,9 +99,9 @@ def test_console_script_exit_status_and_no_traceback():
     assert proc.stdout == ""
 
 
-# Run in a fresh interpreter with `antagonist` registered as a bare namespace, so that
-# antagonist/__init__.py (whose public API imports the numba kernels) is not executed and
-# only what antagonist.cli itself imports is loaded.
+# Run in a fresh interpreter with `antagonist` registered as a bare namespace, so that only
+# what antagonist.cli itself imports is loaded (antagonist/__init__.py imports its public
+# API lazily anyway: tests/test_startup.py checks the real package the same way).
 CLI_IMPORTS = """
 import contextlib, importlib.util, io, json, sys, types
 spec = importlib.util.find_spec("antagonist")
