@@ -5,6 +5,10 @@ the bio-inspired controller of "Physiologically based control laws featuring ant
 muscle co-activation for stable compliant joint drives". Conventions and every deviation
 from the printed paper are documented in ``docs/model.md``.
 
+Each public name is imported from its module when it is first used (``ag.simulate``
+loads numpy and numba then), so ``import antagonist`` itself, and the command line's
+``--help``, load neither.
+
 Quick start::
 
     >>> import antagonist as ag
