@@ -81,6 +81,7 @@ __all__ = [
     "cache_root",
     "compile_cache_folder",
     "elementwise",
+    "inline_kernel",
     "kernel",
     "loop_kernel",
     "package_digest",
@@ -306,6 +307,18 @@ def _compile(fn, **options):
 
 def kernel(fn):
     """Compile a scalar physics function (scalars and NamedTuples in, scalars out)."""
+    return _compile(fn, nogil=True, error_model="numpy")
+
+
+def inline_kernel(fn):
+    """A scalar kernel on the right-hand side's path, compiled into each caller.
+
+    A called kernel receives its NamedTuples flattened (about 30 arguments for the plant)
+    and returns through a status check; for the few kernels the RK4 step evaluates four
+    times per step, that call costs as much as their arithmetic. Inlining *every* kernel
+    made the first compilation about three times longer for no gain off that path, so
+    only the right-hand side's chain is inlined.
+    """
     return _compile(fn, nogil=True, error_model="numpy", inline="always")
 
 

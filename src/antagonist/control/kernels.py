@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import math
 
-from antagonist._jit import array_kernel, kernel
+from antagonist._jit import array_kernel, kernel, loop_kernel
 from antagonist.model.joint import joint_stiffness_kernel
 
 __all__ = [
@@ -144,7 +144,7 @@ def _loop_residual(a_k, a_alpha1, a_alpha2, k_star, gain, offset, k00, k10, k01)
     return a_k - gain * (k_star - k) - offset
 
 
-@array_kernel
+@loop_kernel
 def solve_stiffness_loop_kernel(alpha, omega, a_alpha1, a_alpha2, k_star, gain, offset, pc):
     """The co-activation a_K with a_K = gain · (K* − K_comp(a1, a2)) + offset, solved exactly.
 
@@ -175,7 +175,7 @@ def adaptation_kernel(window_sum, tau_load, c_s):
     return c_s * window_sum if tau_load != 0.0 else 0.0
 
 
-@array_kernel
+@loop_kernel
 def _solved_pi(alpha, omega, a_alpha1, a_alpha2, k_star, integral, cc, pc):
     """PI (18)-(19) with K_comp evaluated at the activations it produces (backward-Euler integral).
 

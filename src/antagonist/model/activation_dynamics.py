@@ -25,7 +25,7 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
-from antagonist._jit import kernel
+from antagonist._jit import inline_kernel, kernel
 from antagonist.model.states import StateDecl
 from antagonist.validation import Bounds, Validated, param
 
@@ -96,7 +96,7 @@ class ActivationConstants(NamedTuple):
     smoothing: float
 
 
-@kernel
+@inline_kernel
 def activation_rate_kernel(u, a, ac):
     """da/dt [1/s] for excitation ``u`` and activation ``a``, both in [0, 1]."""
     if ac.model == 1.0:

@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from antagonist._jit import kernel, loop_kernel
+from antagonist._jit import inline_kernel, kernel, loop_kernel
 from antagonist.model.muscle import (
     force_length_active_kernel,
     force_length_active_slope_kernel,
@@ -51,7 +51,7 @@ __all__ = [
 # ----------------------------------------------------------------------------- kernels
 
 
-@kernel
+@inline_kernel
 def muscle_force_kernel(delta_l, v, a, m):
     """Muscle force F [N], eq. (2), for one muscle ``m`` (MuscleConstants)."""
     active = force_length_active_kernel(delta_l, m.w_l0) * force_velocity_kernel(v, m.v_max, m.n_n, m.k_v)
@@ -72,7 +72,7 @@ def muscle_force_velocity_slope_kernel(delta_l, v, a, side, m):
     return force_length_active_kernel(delta_l, m.w_l0) * slope * a * m.f_max
 
 
-@kernel
+@inline_kernel
 def net_torque_kernel(alpha, omega, a1, a2, pc):
     """Net muscle torque τ = r (F_2 − F_1) [Nm], eqs. (1), (2), (6), (8)."""
     r = pc.r
@@ -109,7 +109,7 @@ def joint_viscosity_kernel(alpha, omega, a1, a2, side, pc):
     return -r * r * (b1 + b2)
 
 
-@kernel
+@inline_kernel
 def gravity_torque_kernel(alpha, pc):
     """τ_G = (m l/2 + M_L l) g cos α [Nm], eq. (7) with the tip load mass (MODEL.md 1)."""
     return pc.gravity_moment * math.cos(alpha)
@@ -128,7 +128,7 @@ def potential_energy_kernel(alpha, pc):
     return pc.gravity_moment * math.sin(alpha) + elastic
 
 
-@kernel
+@inline_kernel
 def limit_contact_kernel(alpha, omega, pc):
     """Which stop pushes at (α, ω): 1 the upper, 2 the lower, 0 none.
 
@@ -146,7 +146,7 @@ def limit_contact_kernel(alpha, omega, pc):
     return 0
 
 
-@kernel
+@inline_kernel
 def limit_torque_in_contact_kernel(alpha, omega, pc, contact):
     """Stop torque [Nm] for a given contact (as :func:`limit_contact_kernel` numbers it).
 
@@ -160,13 +160,13 @@ def limit_torque_in_contact_kernel(alpha, omega, pc, contact):
     return 0.0
 
 
-@kernel
+@inline_kernel
 def limit_torque_kernel(alpha, omega, pc):
     """Torque of the hard stops [Nm] (positive = flexion); 0 inside the working range."""
     return limit_torque_in_contact_kernel(alpha, omega, pc, limit_contact_kernel(alpha, omega, pc))
 
 
-@kernel
+@inline_kernel
 def angular_acceleration_kernel(alpha, omega, a1, a2, tau_load, pc, contacts):
     """dω/dt [rad/s²] of eq. (7): (τ + τ_stop − τ_G − τ_L) / (J + M_L l²).
 

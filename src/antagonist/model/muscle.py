@@ -13,7 +13,7 @@ shortening).
 
 from __future__ import annotations
 
-from antagonist._jit import elementwise, kernel
+from antagonist._jit import elementwise, inline_kernel, kernel
 
 __all__ = [
     "LENGTHENING_CURVE_FACTOR",
@@ -36,7 +36,7 @@ __all__ = [
 LENGTHENING_CURVE_FACTOR = 7.56
 
 
-@kernel
+@inline_kernel
 def force_length_active_kernel(delta_l, w_l0):
     """Active force-length curve F_La, eq. (3).
 
@@ -71,7 +71,7 @@ def force_length_active_slope_kernel(delta_l, w_l0):
     return 0.0
 
 
-@kernel
+@inline_kernel
 def force_length_passive_kernel(delta_l, k_p, p_l0):
     """Passive force-length curve F_Lp, eq. (4): ``K_p (ΔL/p_L0)²`` for ΔL >= 0, else 0.
 
@@ -106,7 +106,7 @@ def force_length_passive_slope_kernel(delta_l, k_p, p_l0):
     return 0.0
 
 
-@kernel
+@inline_kernel
 def force_velocity_kernel(v, v_max, n_n, k_v):
     """Force-velocity curve F_V, eq. (5), clamped at 0 beyond V_max.
 
