@@ -2,7 +2,32 @@
 
 from __future__ import annotations
 
+import argparse
+import os
+
 from antagonist.cli.common import print_json, say, stdout_to_stderr
+
+# antagonist.experiments.step_pool.MAX_JOBS, spelled out: importing it loads numba and
+# matplotlib, which the parser should not pay for. test_reproduce_parallel keeps them equal.
+MAX_JOBS = 64
+
+
+def available_cores() -> int:
+    """The cores this process may run on (its CPU affinity where the system has one)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:
+        return os.cpu_count() or 1
+
+
+def _jobs(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = None
+    if value is None or not 1 <= value <= MAX_JOBS:
+        raise argparse.ArgumentTypeError(f"must be an integer in [1, {MAX_JOBS}], got {text!r}")
+    return value
 
 
 def add_parser(subparsers):
@@ -27,6 +52,15 @@ def add_parser(subparsers):
     p.add_argument(
         "--no-reference-check", action="store_true", help="skip running the reference engine beside the fixed-step one"
     )
+    p.add_argument(
+        "--jobs",
+        type=_jobs,
+        default=None,
+        metavar="N",
+        help=f"processes running the steps at once, 1 to {MAX_JOBS}: this one and N - 1 workers, the workers taking "
+        f"the longest steps first (default: the cores available, here {available_cores()}); 1 runs every step in this "
+        "process. The files and the report are the same whatever N",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress lines (they go to stderr)")
     p.add_argument("--json", action="store_true", help="print the files and verdicts as JSON")
     p.set_defaults(run=command)
@@ -41,7 +75,11 @@ def command(args) -> int:
 
     with stdout_to_stderr(args.json):
         result = reproduce(
-            args.out, args.params, progress=None if args.quiet else say, check_reference=not args.no_reference_check
+            args.out,
+            args.params,
+            progress=None if args.quiet else say,
+            check_reference=not args.no_reference_check,
+            jobs=args.jobs or available_cores(),
         )
     if args.json:
         print_json(

@@ -22,7 +22,7 @@ from antagonist.model.paper import TABLE_1, TABLE_2, TABLE_3
 from antagonist.model.presets import preset
 from antagonist.viz.figures import CONVENTIONS, controller_caption, fig8_phases, plant_caption, presets_caption
 
-__all__ = ["AmbiguityEffect", "ambiguity_effects", "ambiguity_notes"]
+__all__ = ["EFFECTS", "AmbiguityEffect", "ambiguity_effect", "ambiguity_effects", "ambiguity_notes"]
 
 
 def _gains_footer(scenario, gains_labels, varied: str) -> str:
@@ -240,22 +240,32 @@ def _joint_limits(runs: Runs) -> AmbiguityEffect:
     )
 
 
+#: Figure stem -> the function computing that ambiguity's effect from the runs, in the report's order.
+EFFECTS = {
+    "ambiguity-table3-load-mass": _table3_load_mass,
+    "ambiguity-vmax-fig3c": _vmax_fig3c,
+    "ambiguity-appendix-b": _appendix_b,
+    "ambiguity-eq15": _eq15,
+    "ambiguity-adaptation-gain": _adaptation_gain,
+    "ambiguity-offset-sign": _offset_sign,
+    "ambiguity-algebraic-loop": _algebraic_loop,
+    "ambiguity-collision": _collision,
+    "ambiguity-joint-limits": _joint_limits,
+}
+
+
+def ambiguity_effect(stem: str, runs: Runs) -> AmbiguityEffect:
+    """The effect of one ambiguity, named by its figure's stem (a key of :data:`EFFECTS`)."""
+    if stem not in EFFECTS:
+        raise ValueError(f"stem must be one of {', '.join(EFFECTS)}, got {stem!r}")
+    effect = EFFECTS[stem](runs)
+    assert effect.stem == stem, (effect.stem, stem)
+    return effect
+
+
 def ambiguity_effects(runs: Runs) -> list[AmbiguityEffect]:
     """The effect of each ambiguity, in the report's order (the runs come from ``runs``)."""
-    return [
-        effect(runs)
-        for effect in (
-            _table3_load_mass,
-            _vmax_fig3c,
-            _appendix_b,
-            _eq15,
-            _adaptation_gain,
-            _offset_sign,
-            _algebraic_loop,
-            _collision,
-            _joint_limits,
-        )
-    ]
+    return [ambiguity_effect(stem, runs) for stem in EFFECTS]
 
 
 def ambiguity_notes() -> list[tuple[str, str, str, str | None]]:

@@ -22,20 +22,15 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 from antagonist._version import __version__
-from antagonist.experiments import paper_figures
-from antagonist.experiments.ambiguities import ambiguity_effects, ambiguity_notes
-from antagonist.experiments.claims import paper_claims
+from antagonist.experiments.ambiguities import ambiguity_notes
 from antagonist.experiments.report import Report, md_escape
-from antagonist.experiments.runs import FIG3_CASES, SHIPPED_GAINS, Runs, reference_engine_check
-from antagonist.model.presets import preset
-from antagonist.outputs import atomic_open, output_folder, write_text
-from antagonist.viz.ambiguity_figures import AMBIGUITY_FIGURES
-from antagonist.viz.plotting import save_figure
+from antagonist.experiments.reproduction_steps import FIGURES, reproduction_steps, write_columns
+from antagonist.experiments.runs import SHIPPED_GAINS, Runs, reference_engine_sentence
+from antagonist.experiments.step_pool import check_jobs, run_steps
+from antagonist.outputs import output_folder, write_text
 
-__all__ = ["PARAMETER_SETS", "ReproductionResult", "reproduce"]
+__all__ = ["PARAMETER_SETS", "ReproductionResult", "reproduce", "write_columns"]
 
 PARAMETER_SETS = ("paper", "calibrated")
 
@@ -53,23 +48,6 @@ class ReproductionResult:
     files: list[Path]
     claims: list[dict]
     wall_time: float
-
-
-def write_columns(path: Path, columns: dict[str, np.ndarray]) -> Path:
-    """Equal-length columns as CSV (12 significant digits), written atomically."""
-    names = list(columns)
-    data = np.column_stack([np.asarray(columns[n], dtype=float) for n in names])
-    with atomic_open(path) as fh:
-        fh.write(",".join(names) + "\n")
-        np.savetxt(fh, data, delimiter=",", fmt="%.12g")
-    return path
-
-
-def _fig_paper(out: Path, name: str, fig, data, caption: str, report_figs: list):
-    paths = save_figure(fig, out / name, formats=("png", "svg"))
-    write_columns(out / f"{name}.csv", data)
-    report_figs.append((out / f"{name}.png", caption))
-    return [*paths, out / f"{name}.csv"]
 
 
 def _write_report(out: Path, run: Runs, claims, paper_figs, ambiguity_figs, wall, engine_check) -> list[Path]:
@@ -92,7 +70,7 @@ def _write_report(out: Path, run: Runs, claims, paper_figs, ambiguity_figs, wall
         rep.heading(title, 3)
         rep.figures(figures)
     rep.heading("Ambiguities and misprints: the choice made and its effect")
-    by_stem = {stem: (caption, out / "figures" / f"{stem}.png") for stem, caption in ambiguity_figs}
+    by_stem = {stem: (caption, out / FIGURES / f"{stem}.png") for stem, caption in ambiguity_figs}
     for title, paper, choice, stem in ambiguity_notes():
         rep.heading(title, 3)
         rep.text(f"The paper: {md_escape(paper)} Our choice: {md_escape(choice)}")
@@ -135,6 +113,7 @@ def reproduce(
     *,
     progress: Callable[[str], None] | None = print,
     check_reference: bool = True,
+    jobs: int = 1,
 ) -> ReproductionResult:
     """Regenerate every figure and table of the paper into ``out`` and write the report.
 
@@ -148,136 +127,41 @@ def reproduce(
     params : {"both", "paper", "calibrated"}
         Parameter sets to reproduce with.
     progress : callable, optional
-        Receives one line per step (None: silent).
+        Receives one line per step, in the report's order (None: silent).
     check_reference : bool
         Also run the reference engine on Fig. 3c and Fig. 7 and report its agreement
         with the fixed-step engine used for the figures.
+    jobs : int
+        Processes running the steps at once, 1 to 64: this one and ``jobs − 1`` spawned
+        workers (:mod:`antagonist.experiments.step_pool`). 1 (the default) runs every
+        step here, one after another. The files and the report are the same whatever
+        ``jobs`` (apart from the run's time in the report); a program that calls this
+        with ``jobs > 1`` needs the ``if __name__ == "__main__":`` guard of
+        :mod:`multiprocessing`'s spawned processes.
     """
     from antagonist.errors import ValidationError
 
     choices = {"both": PARAMETER_SETS, "paper": ("paper",), "calibrated": ("calibrated",)}
     if params not in choices:
         raise ValidationError("--params", f"must be one of {', '.join(choices)}, got {params!r}")
+    check_jobs(jobs)
     started = _time.perf_counter()
-    with output_folder(out, "--out") as folder, output_folder(folder / "figures", "--out") as figdir:
-        return _reproduce(folder, figdir, choices[params], progress, check_reference, started)
+    with output_folder(out, "--out") as folder, output_folder(folder / FIGURES, "--out"):
+        return _reproduce(folder, choices[params], progress, check_reference, jobs, started)
 
 
-def _reproduce(out: Path, figdir: Path, params, progress, check_reference: bool, started: float) -> ReproductionResult:
+def _reproduce(out: Path, params, progress, check_reference: bool, jobs: int, started: float) -> ReproductionResult:
     run = Runs(params)
     say = progress or (lambda _line: None)
-    files: list[Path] = []
-    paper_figs: list[tuple] = []
-    steps: list[tuple[str, Callable]] = []
-    for p in run.params:
-        plant = preset(p)
-        steps.append(
-            (
-                f"Fig. 2a ({p})",
-                lambda p=p, plant=plant: files.extend(
-                    _fig_paper(
-                        figdir,
-                        f"fig2a-{p}",
-                        *paper_figures.figure_2a(plant, p),
-                        f"Fig. 2a ({p}): normalised muscle forces over α at full activation.",
-                        paper_figs,
-                    )
-                ),
-            )
-        )
-        steps.append(
-            (
-                f"Fig. 2b ({p})",
-                lambda p=p, plant=plant: files.extend(
-                    _fig_paper(
-                        figdir,
-                        f"fig2b-{p}",
-                        *paper_figures.figure_2b(plant, p),
-                        f"Fig. 2b ({p}): joint stiffness over α for co-activation 0.2 to 1.",
-                        paper_figs,
-                    )
-                ),
-            )
-        )
-        for letter, case in FIG3_CASES.items():
-            steps.append(
-                (
-                    f"Fig. 3{letter} ({p})",
-                    lambda p=p, letter=letter, case=case: files.extend(
-                        _fig_paper(
-                            figdir,
-                            f"fig3{letter}-{p}",
-                            *paper_figures.figure_3(case, p, result=run.fig3(case, p)),
-                            f"Fig. 3{letter} ({p}): {case} co-activation; α(t), K(t) and the phase portrait.",
-                            paper_figs,
-                        )
-                    ),
-                )
-            )
-        steps.append(
-            (
-                f"Fig. 7a ({p})",
-                lambda p=p: files.extend(
-                    _fig_paper(
-                        figdir,
-                        f"fig7a-{p}",
-                        *paper_figures.figure_7a(p, SHIPPED_GAINS, run.closed("fig7", p)),
-                        f"Fig. 7a ({p}): position and stiffness under a 4 rad/s load; K* doubles at 3 s.",
-                        paper_figs,
-                    )
-                ),
-            )
-        )
-        steps.append(
-            (
-                f"Fig. 7b ({p})",
-                lambda p=p: files.extend(
-                    _fig_paper(
-                        figdir,
-                        f"fig7b-{p}",
-                        *paper_figures.figure_7b(p, SHIPPED_GAINS, run.closed("fig7", p)),
-                        f"Fig. 7b ({p}): the activations of Fig. 7a.",
-                        paper_figs,
-                    )
-                ),
-            )
-        )
-        for gains in (SHIPPED_GAINS, "paper"):
-            tag = "" if gains == SHIPPED_GAINS else "-literal-gain"
-            steps.append(
-                (
-                    f"Fig. 8 ({p}, gains {gains})",
-                    lambda p=p, gains=gains, tag=tag: files.extend(
-                        _fig_paper(
-                            figdir,
-                            f"fig8-{p}{tag}",
-                            *paper_figures.figure_8(p, gains, run.closed("fig8", p, gains)),
-                            f"Fig. 8 ({p}, gains '{gains}'): compliance adaptation under different perturbations.",
-                            paper_figs,
-                        )
-                    ),
-                )
-            )
-    claims: list[dict] = []
-    steps.append(("the paper's numbers and claims", lambda: claims.extend(paper_claims(run))))
-    ambiguity: list[tuple[str, str]] = []
-
-    def draw_ambiguities():
-        for effect in ambiguity_effects(run):
-            fig = AMBIGUITY_FIGURES[effect.stem](**effect.drawing)
-            files.extend(save_figure(fig, figdir / effect.stem, formats=("png", "svg")))
-            files.append(write_columns(figdir / f"{effect.stem}.csv", effect.columns))
-            ambiguity.append((effect.stem, effect.caption))
-
-    steps.append(("the ambiguities' effects", draw_ambiguities))
-    engine_note: list[str] = []
-    if check_reference:
-        steps.append(("reference engine check", lambda: engine_note.append(reference_engine_check())))
-    for i, (label, fn) in enumerate(steps, 1):
-        t0 = _time.perf_counter()
-        fn()
-        say(f"[{i:2d}/{len(steps)}] {label:<40} {_time.perf_counter() - t0:5.1f} s")
+    steps = reproduction_steps(run.params, check_reference)
+    outputs = run_steps(steps, out, run, jobs, say)
+    files = [out / rel for o in outputs for rel in o.files]
+    paper_figs = [(out / o.figure[0], o.figure[1]) for o in outputs if o.figure]
+    ambiguity = [o.ambiguity for o in outputs if o.ambiguity]
+    claims = [row for o in outputs if o.claims is not None for row in o.claims]
+    gaps = [o.engine for o in outputs if o.engine is not None]
+    engine_note = reference_engine_sentence(gaps) if gaps else ""
     wall = _time.perf_counter() - started
-    files += _write_report(out, run, claims, paper_figs, ambiguity, wall, engine_note[0] if engine_note else "")
+    files += _write_report(out, run, claims, paper_figs, ambiguity, wall, engine_note)
     say(f"wrote {len(files)} files to {out} in {_time.perf_counter() - started:.1f} s")
     return ReproductionResult(out=out, files=files, claims=claims, wall_time=_time.perf_counter() - started)

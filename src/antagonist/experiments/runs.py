@@ -19,12 +19,15 @@ from antagonist.scenario.core import load_scenario
 __all__ = [
     "CASES",
     "FIG3_CASES",
+    "REFERENCE_CHECKS",
     "SHIPPED_GAINS",
     "TABLE3_LOAD",
     "Runs",
     "closed_loop_scenario",
     "fig3_scenario",
     "reference_engine_check",
+    "reference_engine_gap",
+    "reference_engine_sentence",
 ]
 
 #: Fig. 3 panel letter -> activation case of Table 3.
@@ -94,19 +97,30 @@ class Runs:
         return self.get(key, make)
 
 
-def reference_engine_check() -> str:
-    """Fig. 3c and Fig. 7 on the fixed-step engine and on the reference engine: how far apart, as a sentence."""
+#: The runs compared on the fixed-step and the reference engine, in the report's order.
+REFERENCE_CHECKS = ("Fig. 3c", "Fig. 7")
+
+
+def reference_engine_gap(label: str) -> str:
+    """The run ``label`` (one of :data:`REFERENCE_CHECKS`) on both engines: how far apart, as a clause."""
+    if label not in REFERENCE_CHECKS:
+        raise ValueError(f"label must be one of {', '.join(REFERENCE_CHECKS)}, got {label!r}")
     from antagonist.scenario.core import SolverOptions
 
-    parts = []
-    for label, sc in (
-        ("Fig. 3c", fig3_scenario("high", "calibrated")),
-        ("Fig. 7", closed_loop_scenario("fig7", "calibrated")),
-    ):
-        fixed = simulate(sc)
-        ref = simulate(sc.replace(solver=SolverOptions(engine="reference")))
-        parts.append(f"{label}: max |α_fixed − α_reference| = {np.abs(fixed.alpha - ref.alpha).max():.1e} rad")
+    sc = fig3_scenario("high", "calibrated") if label == "Fig. 3c" else closed_loop_scenario("fig7", "calibrated")
+    fixed = simulate(sc)
+    ref = simulate(sc.replace(solver=SolverOptions(engine="reference")))
+    return f"{label}: max |α_fixed − α_reference| = {np.abs(fixed.alpha - ref.alpha).max():.1e} rad"
+
+
+def reference_engine_sentence(gaps) -> str:
+    """The report's sentence on the engines, from the clauses of :func:`reference_engine_gap`."""
     return (
         "figures use the compiled fixed-step engine; against the reference engine (solve_ivp, DOP853, "
-        "rtol = atol = 1e-10): " + "; ".join(parts) + "."
+        "rtol = atol = 1e-10): " + "; ".join(gaps) + "."
     )
+
+
+def reference_engine_check() -> str:
+    """Fig. 3c and Fig. 7 on the fixed-step engine and on the reference engine: how far apart, as a sentence."""
+    return reference_engine_sentence([reference_engine_gap(label) for label in REFERENCE_CHECKS])
