@@ -35,21 +35,26 @@ __all__ = ["COSTS", "FIGURES", "Step", "StepOutput", "reproduction_steps", "run_
 #: The folder of the figures, in the output folder.
 FIGURES = "figures"
 
-#: Wall time of each kind of step [s], warm (compiled kernels cached): the median of three
-#: ``antagonist reproduce --jobs 1`` runs on a 2-core machine. Only their order matters:
-#: the workers take the longest steps first. Ambiguities and reference checks by name.
+#: Wall time of each kind of step [s], by kind, or by ``"kind:argument"`` where a kind's
+#: steps differ: the mean of two warm ``antagonist reproduce --jobs 1`` runs on a 2-core
+#: machine that other work kept busy (the run took 52 s; 23 s when the machine is idle).
+#: Only their order matters: the workers take the longest steps first. The reference
+#: check of Fig. 7 runs solve_ivp between every pair of controller samples.
 COSTS = {
-    "fig2a": 0.5,
-    "fig2b": 0.5,
-    "fig3": 0.9,
-    "fig7a": 0.7,
-    "fig7b": 0.5,
-    "fig8": 1.3,
-    "claims": 0.3,
-    "ambiguity": 0.3,
-    "ambiguity-adaptation-gain": 0.6,
-    "ambiguity-collision": 0.5,
-    "reference": 1.6,
+    "fig2a": 0.7,
+    "fig2b": 0.8,
+    "fig3": 1.9,
+    "fig7a": 1.5,
+    "fig7b": 1.2,
+    "fig8": 3.2,
+    "claims": 0.2,
+    "ambiguity": 0.9,
+    "ambiguity:ambiguity-appendix-b": 1.9,
+    "ambiguity:ambiguity-adaptation-gain": 1.3,
+    "ambiguity:ambiguity-collision": 1.3,
+    "ambiguity:ambiguity-algebraic-loop": 0.7,
+    "reference": 6.6,
+    "reference:Fig. 3c": 0.9,
 }
 
 
@@ -60,6 +65,10 @@ class Step:
     label: str
     kind: str
     args: tuple = ()
+
+    def __post_init__(self):
+        if self.kind not in _KINDS:
+            raise ValueError(f"kind must be one of {', '.join(_KINDS)}, got {self.kind!r}")
 
 
 @dataclass
@@ -82,9 +91,7 @@ class StepOutput:
 
 def step_cost(step: Step) -> float:
     """The step's expected wall time [s] (:data:`COSTS`)."""
-    if step.kind == "ambiguity":
-        return COSTS.get(step.args[0], COSTS["ambiguity"])
-    return COSTS[step.kind]
+    return COSTS.get(f"{step.kind}:{step.args[0]}" if step.args else step.kind, COSTS[step.kind])
 
 
 def write_columns(path: Path, columns: dict[str, np.ndarray]) -> Path:

@@ -155,21 +155,20 @@ class _Pool:
                 self.finished.put((None, err))
 
     def collect(self, block: bool):
-        """Take in the workers' finished steps (waiting for one if ``block``); move the finished prefix into place."""
+        """Take in the workers' finished steps (waiting for one if ``block``) and move the finished prefix
+        into place; then raise a worker's error, if one came."""
         from concurrent.futures.process import BrokenProcessPool
 
-        while True:
+        error = None
+        while error is None:
             try:
                 i, result = self.finished.get(timeout=_POLL) if block else self.finished.get_nowait()
             except queue.Empty:
                 break
-            if isinstance(result, BrokenProcessPool):
-                raise AntagonistError(
-                    "a worker process died (killed, or out of memory?); run again, or with --jobs 1"
-                ) from None
             if isinstance(result, BaseException):
-                raise result
-            self.outputs[i] = result
+                error = result
+            else:
+                self.outputs[i] = result
             block = False
         while self.committed < len(self.steps) and self.outputs[self.committed] is not None:
             output = self.outputs[self.committed]
@@ -177,6 +176,10 @@ class _Pool:
                 os.replace(self.stage / rel, self.out / rel)
             self.committed += 1
             self.say(progress_line(self.committed, len(self.steps), self.steps[self.committed - 1], output))
+        if isinstance(error, BrokenProcessPool):
+            raise AntagonistError("a worker process died (killed, or out of memory?); run again, or with --jobs 1")
+        if error is not None:
+            raise error
 
 
 @contextlib.contextmanager

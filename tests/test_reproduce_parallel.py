@@ -1,0 +1,166 @@
+"""`antagonist reproduce --jobs N`: the steps spread over worker processes change no file.
+
+The session's reproduction (``reproduction_dir`` in conftest.py) runs with the default
+jobs, the cores available; one more run here with another number of jobs must write the
+same bytes: every CSV, PNG and SVG, and the reports but for the line with the run's time.
+The failure tests run single steps, so they take seconds.
+"""
+
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+
+from antagonist.cli import main
+from antagonist.cli import reproduce as cli_reproduce
+from antagonist.errors import ValidationError
+from antagonist.experiments import step_pool
+from antagonist.experiments.reproduction import reproduce
+from antagonist.experiments.reproduction_steps import COSTS, Step, reproduction_steps, step_cost
+from antagonist.experiments.runs import Runs
+
+TIME_LINE = re.compile(rb"\d+\.\d s on this machine")
+
+
+def files(folder: Path) -> dict[str, bytes]:
+    return {p.relative_to(folder).as_posix(): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def without_time(data: bytes) -> bytes:
+    """The report with its run's wall time (the one number that differs between runs) blanked."""
+    masked, n = TIME_LINE.subn(b"T s on this machine", data)
+    assert n == 1, "the report states its run's time once"
+    return masked
+
+
+def complete(path: Path) -> bool:
+    data = path.read_bytes()
+    if path.suffix == ".png":
+        return data.startswith(b"\x89PNG") and data.endswith(b"IEND\xaeB`\x82")
+    if path.suffix == ".svg":
+        return ET.fromstring(data).tag.endswith("svg")
+    lines = data.decode().splitlines()
+    return len(lines) > 1 and len({line.count(",") for line in lines}) == 1
+
+
+def test_the_files_do_not_depend_on_the_number_of_jobs(reproduction_dir, tmp_path, capsys):
+    shared_jobs = cli_reproduce.available_cores()  # what the session's run used
+    jobs = 1 if shared_jobs > 1 else 2  # the other way: one run serial, one parallel
+    assert main(["reproduce", "--out", str(tmp_path), "--jobs", str(jobs)]) == 0
+    err = capsys.readouterr().err.splitlines()
+    here, shared = files(tmp_path), files(reproduction_dir)
+    assert sorted(here) == sorted(shared)
+    assert len(here) == 83
+    for name in here:
+        if name in ("REPORT.md", "report.html"):
+            assert without_time(here[name]) == without_time(shared[name]), name
+        else:
+            assert here[name] == shared[name], name
+    # One progress line per step, in the report's order, whichever process ran it.
+    steps = reproduction_steps(("paper", "calibrated"))
+    assert len(err) == len(steps) + 1
+    for i, (line, step) in enumerate(zip(err, steps, strict=False), 1):
+        assert line.startswith(f"[{i:2d}/{len(steps)}] {step.label} "), line
+    assert err[-1].startswith(f"wrote 83 files to {tmp_path} in ")
+
+
+def test_a_failed_step_in_a_worker_stops_the_run_and_keeps_the_steps_before_it(tmp_path):
+    # The reference check is the costliest kind, so the worker takes it first; its label
+    # is wrong, so it fails there. This process runs Fig. 2a and Fig. 2b meanwhile.
+    steps = [
+        Step("Fig. 2a (paper)", "fig2a", ("paper",)),
+        Step("a step that fails", "reference", ("Fig. 99",)),
+        Step("Fig. 2b (paper)", "fig2b", ("paper",)),
+    ]
+    assert max(steps, key=step_cost) is steps[1]
+    (tmp_path / "figures").mkdir()
+    lines = []
+    with pytest.raises(ValueError, match=re.escape("label must be one of Fig. 3c, Fig. 7, got 'Fig. 99'")):
+        step_pool.run_steps(steps, tmp_path, Runs(("paper",)), 2, lines.append)
+    # Fig. 2a was done before the failed step: moved into place. Fig. 2b, after it: not.
+    assert sorted(files(tmp_path)) == ["figures/fig2a-paper.csv", "figures/fig2a-paper.png", "figures/fig2a-paper.svg"]
+    assert all(complete(p) for p in (tmp_path / "figures").iterdir())
+    assert os.listdir(tmp_path) == ["figures"]  # the staging folder is gone
+    assert len(lines) == 1
+    assert lines[0].startswith("[ 1/3] Fig. 2a (paper) ")
+
+
+@pytest.mark.skipif(not hasattr(os, "killpg"), reason="sends Ctrl-C to a process group")
+def test_ctrl_c_stops_the_workers_and_leaves_complete_files_only(tmp_path):
+    out = tmp_path / "out"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "antagonist", "reproduce", "--params", "paper", "--jobs", "2", "--out", str(out)],
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,  # its own group: Ctrl-C goes to it and its workers, as in a terminal
+    )
+    try:
+        first = proc.stderr.readline()  # the first step is done: the worker is running or starting
+        assert first.startswith("[ 1/"), first
+        group = set(subprocess.run(["pgrep", "-g", str(proc.pid)], capture_output=True, text=True).stdout.split())
+        assert len(group) >= 2  # this process and its worker (and multiprocessing's resource tracker)
+        os.killpg(proc.pid, signal.SIGINT)
+        rest = proc.stderr.read()
+        assert proc.wait(timeout=60) == 130
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+        proc.stderr.close()
+    lines = rest.splitlines()
+    assert lines[-1] == "interrupted"  # one line; no worker printed a traceback
+    assert all(line.startswith("[") for line in lines[:-1]), rest
+    names = sorted(p.relative_to(out).as_posix() for p in out.rglob("*"))
+    assert not [n for n in names if ".staging-" in n or n.endswith(".part")], names
+    assert all(complete(out / n) for n in names if "." in n)
+    deadline = time.monotonic() + 10
+    while any(Path(f"/proc/{pid}").exists() and not _zombie(pid) for pid in group) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not [pid for pid in group if Path(f"/proc/{pid}").exists() and not _zombie(pid)], "a worker outlived the run"
+
+
+def _zombie(pid: str) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0] == "Z"
+    except OSError:
+        return True
+
+
+@pytest.mark.parametrize("value", ["0", "65", "two", "1.5", "-1"])
+def test_bad_jobs_are_refused_in_one_line(tmp_path, capsys, value):
+    with pytest.raises(SystemExit) as stop:
+        main(["reproduce", "--jobs", value, "--out", str(tmp_path / "out")])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1
+    assert f"--jobs: must be an integer in [1, 64], got '{value}'" in err[0]
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("value", [0, 65, 2.0, True, "2"])
+def test_bad_jobs_are_refused_before_any_work(tmp_path, value):
+    with pytest.raises(ValidationError, match=r"--jobs: must be an integer in \[1, 64\]"):
+        reproduce(tmp_path / "out", jobs=value)
+    assert not (tmp_path / "out").exists()
+
+
+def test_the_command_line_knows_the_limit_of_jobs():
+    assert cli_reproduce.MAX_JOBS == step_pool.MAX_JOBS
+
+
+def test_every_step_has_a_cost_and_the_costly_ones_go_first():
+    steps = reproduction_steps(("paper", "calibrated"))
+    assert len(steps) == 30
+    assert {s.kind for s in steps} <= set(COSTS)
+    assert all(step_cost(s) > 0 for s in steps)
+    by_cost = sorted(steps, key=step_cost, reverse=True)
+    # Fig. 7 on the reference engine (solve_ivp between controller samples), then the four
+    # Fig. 8 (20 s at 2 kHz, the densest figures).
+    assert by_cost[0].label == "reference engine check (Fig. 7)"
+    assert {s.kind for s in by_cost[1:5]} == {"fig8"}
