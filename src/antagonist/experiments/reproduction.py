@@ -6,10 +6,13 @@ it as CSV, evaluates every number and qualitative claim the paper states against
 results (each verdict computed, with a one-line reason), shows the effect of each of the
 paper's ambiguities and misprints (MODEL.md 5) in a figure of its own, and writes
 ``REPORT.md`` and a self-contained ``report.html``. Everything is deterministic: two runs
-write byte-identical CSV files.
+write byte-identical files (but for the run's time in the reports), whatever the number
+of processes running the steps.
 
-This module is the driver: what is run, in which order, and which files are written. The
-runs are shared through :class:`antagonist.experiments.runs.Runs`; the figures' data come
+This module is the driver: the steps, then the report from what they returned. The steps
+(what each computes and writes) are in :mod:`~antagonist.experiments.reproduction_steps`,
+how they run (here, or also in worker processes) in :mod:`~antagonist.experiments.step_pool`.
+The runs are shared through :class:`antagonist.experiments.runs.Runs`; the figures' data come
 from :mod:`~antagonist.experiments.paper_figures` and :mod:`~antagonist.experiments.ambiguities`,
 the verdicts from :mod:`~antagonist.experiments.claims`, the drawing from :mod:`antagonist.viz`.
 """

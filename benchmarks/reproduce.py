@@ -1,0 +1,81 @@
+"""Benchmark: the wall time of ``antagonist reproduce``, warm, with each number of jobs.
+
+Run from the project root::
+
+    python benchmarks/reproduce.py                        # --jobs 1 and the default, 3 runs each
+    python benchmarks/reproduce.py --jobs 1 2 --runs 5
+    python benchmarks/reproduce.py --baseline-src OTHER/src   # beside another checkout of the package
+
+Each configuration is run once to warm up (the compiled kernels are cached after it),
+then ``--runs`` times, the configurations interleaved so that a change in the machine's
+load falls on all of them alike. Every run is a fresh process (``python -c`` calling the
+command line's ``main``, so that older versions without ``python -m antagonist`` run the
+same way), timed from outside: interpreter start, imports and all. It prints a markdown
+table of the median, the fastest and the slowest wall time, and the speed-up of each
+(the first configuration's median over its median). On a machine shared with other work, the medians are
+the numbers to compare, and they say little about an idle machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+MAIN = "import sys; from antagonist.cli import main; sys.exit(main(sys.argv[1:]))"
+
+
+def run_once(src: Path, jobs: int | None, out: Path) -> float:
+    """One ``reproduce`` into ``out`` with the package in ``src``; its wall time [s]."""
+    args = [sys.executable, "-c", MAIN, "reproduce", "--quiet", "--out", str(out)]
+    if jobs is not None:
+        args += ["--jobs", str(jobs)]
+    env = dict(os.environ, PYTHONPATH=str(src))
+    started = time.perf_counter()
+    subprocess.run(args, env=env, check=True, stdout=subprocess.DEVNULL)
+    return time.perf_counter() - started
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--runs", type=int, default=3, help="timed runs of each configuration (default: 3)")
+    parser.add_argument(
+        "--jobs", type=int, nargs="+", default=[1, 0], help="the --jobs values to time; 0 is the default (all cores)"
+    )
+    parser.add_argument(
+        "--baseline-src", type=Path, default=None, help="also time the package in this src folder, first, as it runs"
+    )
+    args = parser.parse_args(argv)
+    if args.runs < 1:
+        parser.error("--runs must be at least 1")
+    configs = [(f"baseline ({args.baseline_src.name})", args.baseline_src.resolve(), None)] if args.baseline_src else []
+    for jobs in args.jobs:
+        configs.append(("--jobs default" if jobs == 0 else f"--jobs {jobs}", SRC, jobs or None))
+    times: dict[str, list[float]] = {label: [] for label, _, _ in configs}
+    with tempfile.TemporaryDirectory() as tmp:
+        for label, src, jobs in configs:
+            seconds = run_once(src, jobs, Path(tmp) / "warm-up")
+            print(f"warm-up {label}: {seconds:.1f} s", file=sys.stderr)
+        for k in range(args.runs):
+            for i, (label, src, jobs) in enumerate(configs):
+                seconds = run_once(src, jobs, Path(tmp) / f"run-{k}-{i}")
+                times[label].append(seconds)
+                print(f"run {k + 1} {label}: {seconds:.1f} s", file=sys.stderr)
+    first = statistics.median(times[configs[0][0]])
+    print(f"`antagonist reproduce`, warm, {args.runs} runs each, {os.cpu_count()} cores\n")
+    print("| configuration | median wall [s] | fastest [s] | slowest [s] | speed-up over the first |")
+    print("|---|---|---|---|---|")
+    for label, _, _ in configs:
+        t, median = times[label], statistics.median(times[label])
+        print(f"| {label} | {median:.1f} | {min(t):.1f} | {max(t):.1f} | {first / median:.2f} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
