@@ -58,8 +58,8 @@ def add_parser(subparsers):
         default=None,
         metavar="N",
         help=f"processes running the steps at once, 1 to {MAX_JOBS}: this one and N - 1 workers, the workers taking "
-        f"the longest steps first (default: the cores available, here {available_cores()}); 1 runs every step in this "
-        "process. The files and the report are the same whatever N",
+        "the longest steps first (default: one per core this process may use); 1 runs every step in this process. "
+        "The files and the report are the same whatever N",
     )
     p.add_argument("--quiet", action="store_true", help="no progress lines (they go to stderr)")
     p.add_argument("--json", action="store_true", help="print the files and verdicts as JSON")
