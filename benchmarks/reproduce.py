@@ -12,7 +12,9 @@ load falls on all of them alike. Every run is a fresh process (``python -c`` cal
 command line's ``main``, so that older versions without ``python -m antagonist`` run the
 same way), timed from outside: interpreter start, imports and all. It prints a markdown
 table of the median, the fastest and the slowest wall time, and the speed-up of each
-(the first configuration's median over its median). On a machine shared with other work, the medians are
+(the first configuration's median over its median), and the median CPU time (user and
+system, the workers' included), which the load changes less. The load average is printed
+with each run. On a machine shared with other work, the medians are
 the numbers to compare, and they say little about an idle machine.
 """
 
@@ -20,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -31,15 +34,19 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 MAIN = "import sys; from antagonist.cli import main; sys.exit(main(sys.argv[1:]))"
 
 
-def run_once(src: Path, jobs: int | None, out: Path) -> float:
-    """One ``reproduce`` into ``out`` with the package in ``src``; its wall time [s]."""
+def run_once(src: Path, jobs: int | None, out: Path) -> tuple[float, float]:
+    """One ``reproduce`` into ``out`` with the package in ``src``; its wall time and its CPU time
+    (user and system, its workers' included) [s]."""
     args = [sys.executable, "-c", MAIN, "reproduce", "--quiet", "--out", str(out)]
     if jobs is not None:
         args += ["--jobs", str(jobs)]
     env = dict(os.environ, PYTHONPATH=str(src))
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     started = time.perf_counter()
     subprocess.run(args, env=env, check=True, stdout=subprocess.DEVNULL)
-    return time.perf_counter() - started
+    wall = time.perf_counter() - started
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
 def main(argv=None) -> int:
@@ -58,22 +65,28 @@ def main(argv=None) -> int:
     for jobs in args.jobs:
         configs.append(("--jobs default" if jobs == 0 else f"--jobs {jobs}", SRC, jobs or None))
     times: dict[str, list[float]] = {label: [] for label, _, _ in configs}
+    cpu: dict[str, list[float]] = {label: [] for label, _, _ in configs}
     with tempfile.TemporaryDirectory() as tmp:
         for label, src, jobs in configs:
-            seconds = run_once(src, jobs, Path(tmp) / "warm-up")
-            print(f"warm-up {label}: {seconds:.1f} s", file=sys.stderr)
+            wall, _ = run_once(src, jobs, Path(tmp) / "warm-up")
+            print(f"warm-up {label}: {wall:.1f} s", file=sys.stderr)
         for k in range(args.runs):
             for i, (label, src, jobs) in enumerate(configs):
-                seconds = run_once(src, jobs, Path(tmp) / f"run-{k}-{i}")
-                times[label].append(seconds)
-                print(f"run {k + 1} {label}: {seconds:.1f} s", file=sys.stderr)
+                wall, used = run_once(src, jobs, Path(tmp) / f"run-{k}-{i}")
+                times[label].append(wall)
+                cpu[label].append(used)
+                load = os.getloadavg()[0]
+                print(f"run {k + 1} {label}: {wall:.1f} s wall, {used:.1f} s CPU, load {load:.1f}", file=sys.stderr)
     first = statistics.median(times[configs[0][0]])
     print(f"`antagonist reproduce`, warm, {args.runs} runs each, {os.cpu_count()} cores\n")
-    print("| configuration | median wall [s] | fastest [s] | slowest [s] | speed-up over the first |")
-    print("|---|---|---|---|---|")
+    print("| configuration | median wall [s] | fastest [s] | slowest [s] | speed-up over the first | median CPU [s] |")
+    print("|---|---|---|---|---|---|")
     for label, _, _ in configs:
         t, median = times[label], statistics.median(times[label])
-        print(f"| {label} | {median:.1f} | {min(t):.1f} | {max(t):.1f} | {first / median:.2f} |")
+        print(
+            f"| {label} | {median:.1f} | {min(t):.1f} | {max(t):.1f} | {first / median:.2f} "
+            f"| {statistics.median(cpu[label]):.1f} |"
+        )
     return 0
 
 
