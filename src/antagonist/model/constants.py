@@ -31,7 +31,9 @@ class PlantConstants(NamedTuple):
 
     ``inertia`` is J + M_L l² and ``gravity_moment`` is (m l/2 + M_L l) g, or 0 with
     gravity switched off, so that τ_G = gravity_moment · cos α (eq. 7, MODEL.md 1).
-    ``limits_on`` is 1.0 or 0.0.
+    ``limits_on`` is 1.0 or 0.0. ``extensor`` and ``flexor`` are MuscleConstants for the
+    paper's curves, or the record of another curve family (:mod:`antagonist.model.curves`),
+    whose type picks the family's compiled curves.
     """
 
     r: float

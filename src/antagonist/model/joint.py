@@ -21,14 +21,14 @@ import math
 import numpy as np
 
 from antagonist._jit import kernel, loop_kernel
-from antagonist.model.muscle import (
-    force_length_active_kernel,
-    force_length_active_slope_kernel,
-    force_length_passive_integral_kernel,
-    force_length_passive_kernel,
-    force_length_passive_slope_kernel,
-    force_velocity_kernel,
-    force_velocity_slope_kernel,
+from antagonist.model.curves.families import (
+    active_force_length,
+    active_force_length_slope,
+    force_velocity,
+    force_velocity_slope,
+    passive_force_length,
+    passive_force_length_integral,
+    passive_force_length_slope,
 )
 from antagonist.model.parameters import PlantParams
 from antagonist.model.states import StateDecl
@@ -53,23 +53,23 @@ __all__ = [
 
 @kernel
 def muscle_force_kernel(delta_l, v, a, m):
-    """Muscle force F [N], eq. (2), for one muscle ``m`` (MuscleConstants)."""
-    active = force_length_active_kernel(delta_l, m.w_l0) * force_velocity_kernel(v, m.v_max, m.n_n, m.k_v)
-    return (active * a + force_length_passive_kernel(delta_l, m.k_p, m.p_l0)) * m.f_max
+    """Muscle force F [N], eq. (2), for one muscle ``m`` (its curve family's record, e.g. MuscleConstants)."""
+    active = active_force_length(delta_l, m) * force_velocity(v, m)
+    return (active * a + passive_force_length(delta_l, m)) * m.f_max
 
 
 @kernel
 def muscle_force_length_slope_kernel(delta_l, v, a, m):
     """dF/dΔL [N/m] of one muscle at fixed velocity and activation."""
-    active = force_length_active_slope_kernel(delta_l, m.w_l0) * force_velocity_kernel(v, m.v_max, m.n_n, m.k_v)
-    return (active * a + force_length_passive_slope_kernel(delta_l, m.k_p, m.p_l0)) * m.f_max
+    active = active_force_length_slope(delta_l, m) * force_velocity(v, m)
+    return (active * a + passive_force_length_slope(delta_l, m)) * m.f_max
 
 
 @kernel
 def muscle_force_velocity_slope_kernel(delta_l, v, a, side, m):
     """dF/dV [N s/m] of one muscle; ``side`` picks the one-sided value at V = 0."""
-    slope = force_velocity_slope_kernel(v, m.v_max, m.n_n, m.k_v, side)
-    return force_length_active_kernel(delta_l, m.w_l0) * slope * a * m.f_max
+    slope = force_velocity_slope(v, side, m)
+    return active_force_length(delta_l, m) * slope * a * m.f_max
 
 
 @kernel
@@ -123,8 +123,8 @@ def potential_energy_kernel(alpha, pc):
     """
     r = pc.r
     m1, m2 = pc.extensor, pc.flexor
-    elastic = m1.f_max * force_length_passive_integral_kernel(m1.l_off + r * alpha, m1.k_p, m1.p_l0)
-    elastic += m2.f_max * force_length_passive_integral_kernel(m2.l_off - r * alpha, m2.k_p, m2.p_l0)
+    elastic = m1.f_max * passive_force_length_integral(m1.l_off + r * alpha, m1)
+    elastic += m2.f_max * passive_force_length_integral(m2.l_off - r * alpha, m2)
     return pc.gravity_moment * math.sin(alpha) + elastic
 
 

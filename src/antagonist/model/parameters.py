@@ -25,6 +25,7 @@ from antagonist.errors import ValidationError
 from antagonist.keypaths import parse_path
 from antagonist.model.activation_dynamics import ActivationDynamics
 from antagonist.model.constants import MuscleConstants, PlantConstants
+from antagonist.model.curves import FAMILIES, muscle_record
 from antagonist.model.paper import TABLE_1, WORKING_RANGE
 from antagonist.validation import Bounds, Validated, check_number, param
 
@@ -51,8 +52,17 @@ class MuscleParams(Validated):
     )
     n_n: float = param(unit="", source="Table 2", doc="normalised force at V = -V_max", bounds=Bounds(ge=1.0))
     k_v: float = param(unit="", source="Table 2", doc="curvature constant of the F-V curve", bounds=_POSITIVE)
+    optimal_fiber_length: float | None = param(
+        None,
+        unit="m",
+        source="docs/model.md, curve families",
+        doc="optimal fibre length L0 of the normalised curve families (l̃ = 1 + ΔL/L0); unset: "
+        "√2 w_L0 over the width of the family's active curve at half force",
+        bounds=_POSITIVE,
+    )
 
     def constants(self) -> MuscleConstants:
+        """The kernel record of the paper's curves (``PlantParams.curves = "paper"``)."""
         return MuscleConstants(self.l_off, self.w_l0, self.f_max, self.k_p, self.p_l0, self.v_max, self.n_n, self.k_v)
 
 
@@ -126,6 +136,14 @@ class PlantParams(Validated):
     activation_dynamics: ActivationDynamics = param(
         ActivationDynamics(), doc="excitation -> activation of both muscles (off: a = u, as in the paper)"
     )
+    curves: str = param(
+        "paper",
+        source="docs/model.md, curve families",
+        doc="muscle curve family of both muscles: 'paper' (eqs. 3-5), 'gaussian' (Thelen 2003), "
+        "'millard2012' (OpenSim 4.6 defaults), 'degroote2016' (the 2016 paper's constants) or "
+        "'degroote2016_opensim' (OpenSim 4.6's)",
+        choices=tuple(FAMILIES),
+    )
 
     def constants(self, load_mass: float = 0.0) -> PlantConstants:
         """The kernel record for this plant; ``load_mass`` [kg] is added to its :attr:`tip_mass`.
@@ -138,8 +156,8 @@ class PlantParams(Validated):
         g = j.g if j.gravity else 0.0
         return PlantConstants(
             r=j.radius,
-            extensor=self.extensor.constants(),
-            flexor=self.flexor.constants(),
+            extensor=muscle_record(self.curves, self.extensor),
+            flexor=muscle_record(self.curves, self.flexor),
             inertia=j.inertia + m_l * j.length**2,
             gravity_moment=(j.mass * j.length / 2 + m_l * j.length) * g,
             length=j.length,
