@@ -12,6 +12,7 @@ of the package with cache folders of its own.
 """
 
 import contextlib
+import importlib
 import os
 import signal
 
@@ -76,3 +77,17 @@ def fail_if_blocked(seconds: int):
     finally:
         signal.alarm(0)
         signal.signal(signal.SIGALRM, previous)
+
+
+def optional_module(name: str, *, in_ci: bool = True):
+    """Import the optional test dependency ``name``, or skip the test without it.
+
+    In CI (``CI=true``) the test extra installs it wherever ``in_ci`` is true (a platform
+    marker may leave it out elsewhere): there a skip would hide untested code, so it fails.
+    """
+    try:
+        return importlib.import_module(name)
+    except ImportError:
+        if os.environ.get("CI") == "true" and in_ci:
+            pytest.fail(f"the test extra installs {name} here, yet it is missing", pytrace=False)
+        pytest.skip(f"the optional dependency {name} is not installed")
