@@ -322,3 +322,56 @@ def test_an_unknown_family_is_refused_with_the_choices():
         ag.preset("paper").replace({"curves": "hill1938"})
     with pytest.raises(ag.ValidationError, match=r"extensor.optimal_fiber_length: must be > 0 \[m\]"):
         ag.preset("paper").replace({"extensor.optimal_fiber_length": -0.1})
+
+
+# ------------------------------------------------------------------ the figure and its command
+
+
+def test_stiffness_against_coactivation_figure(tmp_path, osim):
+    """The figure's numbers: the paper's K at α = 0 by hand, De Groote's (OpenSim 4.6) from OpenSim's curves."""
+    from antagonist.experiments.curve_families import FIGURE_STEM, curve_families_figure
+
+    result = curve_families_figure(tmp_path / "new" / "folder", "calibrated", 0.0)
+    assert [p.name for p in result.files] == [f"{FIGURE_STEM}.png", f"{FIGURE_STEM}.csv"]
+    assert all(p.stat().st_size > 1000 for p in result.files)
+    header = result.files[1].read_text().splitlines()[0].split(",")
+    assert header[:2] == ["coactivation", "alpha"]
+    assert {f"k_{f}" for f in FAMILIES} | {f"k_full_{f}" for f in FAMILIES} <= set(header)
+    plant = ag.preset("calibrated")
+    r, m1, m2 = plant.joint.radius, plant.extensor, plant.flexor
+    # at α = 0 M1 sits at its optimum (slopes 0) and M2 at ΔL = L_off,2: K = r² F_max,2 · 2|ΔL|/w_L0²
+    paper = result.numbers["paper"]
+    assert paper["k_relaxed"] == 0.0
+    assert paper["k_full"] == pytest.approx(r * r * m2.f_max * 2 * abs(m2.l_off) / m2.w_l0**2, rel=1e-12)
+    theirs = osim.DeGrooteFregly2016Muscle()
+    k = {0.0: 0.0, 1.0: 0.0}
+    for m in (m1, m2):
+        l0 = optimal_fiber_length("degroote2016_opensim", m)
+        x = 1 + m.l_off / l0
+        for c in k:
+            slope = c * theirs.calcActiveForceLengthMultiplierDerivative(
+                x
+            ) + theirs.calcPassiveForceMultiplierDerivative(x)
+            k[c] += r * r * m.f_max * slope / l0
+    ours = result.numbers["degroote2016_opensim"]
+    assert (ours["k_relaxed"], ours["k_full"]) == (pytest.approx(k[0.0], rel=1e-9), pytest.approx(k[1.0], rel=1e-9))
+    assert ours["k_per_coactivation"] == pytest.approx(k[1.0] - k[0.0], rel=1e-9)
+
+
+def test_curves_command(tmp_path, capsys):
+    import json
+
+    from antagonist.cli import main
+
+    assert main(["curves", "--out", str(tmp_path), "--json", "--alpha", "-0.4"]) == 0
+    record = json.loads(capsys.readouterr().out)
+    assert record["alpha"] == -0.4
+    assert set(record["families"]) == set(FAMILIES)
+    assert (tmp_path / "curve-families-stiffness.csv").is_file()
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    assert main(["curves", "--out", str(blocker)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1
+    assert "--out" in err[0]
+    assert "a file" in err[0]

@@ -9,7 +9,7 @@ import sys
 from collections.abc import Sequence
 
 from antagonist._version import __version__
-from antagonist.cli import equilibrium, export, reproduce, run, stiffness, sweep
+from antagonist.cli import curves, equilibrium, export, reproduce, run, stiffness, sweep
 from antagonist.cli import list as list_command
 from antagonist.cli.common import EXIT_FAILURE, EXIT_INFEASIBLE, EXIT_INTERRUPTED, EXIT_USAGE
 from antagonist.errors import AntagonistError, ValidationError
@@ -25,7 +25,7 @@ UNITS_HELP = (
 NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)(e[-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
 
 # In the order they are listed by --help.
-COMMANDS = (stiffness, equilibrium, run, reproduce, sweep, export, list_command)
+COMMANDS = (stiffness, equilibrium, run, reproduce, sweep, export, curves, list_command)
 
 
 class _Parser(argparse.ArgumentParser):
