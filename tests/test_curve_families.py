@@ -134,6 +134,7 @@ def test_degroote_opensim_variant_is_opensims(osim):
     pairs += [
         ("tendon_force_length", tendon, m.calcTendonForceMultiplier),
         ("tendon_force_length_slope", tendon, m.calcTendonForceMultiplierDerivative),
+        ("tendon_force_length_integral", tendon, m.calcTendonForceMultiplierIntegral),
     ]
     for name, x, theirs in pairs:
         assert_close(dg.evaluate(name, x, k), [theirs(float(v)) for v in x], name)
@@ -169,13 +170,20 @@ def test_degroote_paper_variant_is_sympys(sp, curve, cls, x):
     assert_close(dg.evaluate(curve + "_slope", x, dg.PAPER), sympy_curve(sp, cls, 1)(x), curve + " slope")
 
 
-def test_degroote_passive_integral_is_sympys(sp):
-    from sympy.physics.biomechanics import FiberForceLengthPassiveDeGroote2016
+def test_degroote_integrals_are_sympys(sp):
+    """Passive from l̃ = 0.2 (OpenSim's lower end), tendon from where its force is 0 (sympy's nsolve finds it)."""
+    from sympy.physics.biomechanics import FiberForceLengthPassiveDeGroote2016, TendonForceLengthDeGroote2016
 
-    x = sp.Symbol("x")
+    x, y = sp.Symbol("x"), sp.Symbol("y")
     expr = FiberForceLengthPassiveDeGroote2016.with_defaults(x).doit()
     integral = sp.lambdify(x, sp.integrate(expr, (x, sp.Float(dg.MIN_FIBER_LENGTH), x)), "numpy")
     assert_close(dg.evaluate("fiber_force_length_integral", LENGTHS, dg.PAPER), integral(LENGTHS), "passive integral")
+    expr = TendonForceLengthDeGroote2016.with_defaults(y).doit()
+    primitive = sp.integrate(expr, y)
+    slack = sp.nsolve(expr, y, 1.0, prec=30)
+    integral = sp.lambdify(x, primitive.subs(y, x) - primitive.subs(y, slack), "numpy")
+    tendon = np.linspace(0.99, 1.1, 2001)
+    assert_close(dg.evaluate("tendon_force_length_integral", tendon, dg.PAPER), integral(tendon), "tendon integral")
 
 
 # ------------------------------------------------------------------ the Gaussian family

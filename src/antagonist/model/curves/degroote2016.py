@@ -51,6 +51,7 @@ __all__ = [
     "fiber_force_length_slope_kernel",
     "force_velocity_kernel",
     "force_velocity_slope_kernel",
+    "tendon_force_length_integral_kernel",
     "tendon_force_length_kernel",
     "tendon_force_length_slope_kernel",
 ]
@@ -189,6 +190,14 @@ def tendon_force_length_slope_kernel(l_norm, k):
     return k.c1 * k.k_t * math.exp(k.k_t * (l_norm - k.c2))
 
 
+@kernel
+def tendon_force_length_integral_kernel(l_norm, k):
+    """∫ of :func:`tendon_force_length_kernel` from where it is 0, l̃_T = c2 + ln(c3/c1)/kT, to
+    l̃_T [-] (OpenSim's ``calcTendonForceMultiplierIntegral`` for ``OPENSIM``)."""
+    slack = k.c2 + math.log(k.c3 / k.c1) / k.k_t
+    return (k.c1 * math.exp(k.k_t * (l_norm - k.c2)) - k.c3) / k.k_t - k.c3 * (l_norm - slack)
+
+
 _KERNELS = {
     "active_force_length": active_force_length_kernel,
     "active_force_length_slope": active_force_length_slope_kernel,
@@ -199,14 +208,15 @@ _KERNELS = {
     "force_velocity_slope": force_velocity_slope_kernel,
     "tendon_force_length": tendon_force_length_kernel,
     "tendon_force_length_slope": tendon_force_length_slope_kernel,
+    "tendon_force_length_integral": tendon_force_length_integral_kernel,
 }
 
 
 def evaluate(curve: str, x, constants: DeGrooteConstants = OPENSIM):
     """One of the curves above (its name without ``_kernel``) at the normalised argument(s) x.
 
-    >>> [round(evaluate("active_force_length", 1.0, c), 5) for c in (PAPER, OPENSIM)]
-    [0.99414, 1.0]
+    >>> tuple(round(evaluate("active_force_length", 1.0, c), 5) for c in (PAPER, OPENSIM))
+    (0.99414, 1.0)
     """
     fn = _KERNELS[curve]
     out = np.vectorize(lambda v: fn(float(v), constants), otypes=[float])(np.asarray(x, dtype=float))
