@@ -216,7 +216,7 @@ CONTROLLER_SIGNALS = (
 )
 
 
-@loop_kernel
+@array_kernel
 def controller_step_kernel(t, alpha, omega, tau_load, pc, cc, position, stiffness, state, ring, out):
     """One controller sample: updates ``state`` and ``ring`` in place, fills ``out``.
 
@@ -294,7 +294,7 @@ MAX_SPEED = 1e4
 _I_A_ALPHA1, _I_A_ALPHA2, _I_A_K = (CONTROLLER_SIGNALS.index(n) for n in ("a_alpha1", "a_alpha2", "a_k"))
 
 
-@loop_kernel
+@array_kernel
 def divergence_kernel(alpha, omega, row, limit):
     """0 if a closed-loop sample looks sane, else a code: 1 not finite, 2 |ω| > MAX_SPEED,
     3/4/5 |a_α1| / |a_α2| / |a_K| above ``limit`` (activations live in [0, 1])."""
