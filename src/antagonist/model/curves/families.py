@@ -7,7 +7,7 @@ in :class:`~antagonist.model.constants.PlantConstants`; the paper's family keeps
 functions below (:func:`active_force_length`, ...), which numba resolves at compile time
 from the record's type, as :mod:`antagonist.engine.drives` does for drive kinds: each
 family gets machine code of its own, with no branch on the family at run time, and the
-paper's family compiles to the calls it always made.
+paper's family computes what it always did, bit for bit.
 
 The mapping (docs/model.md, "Curve families"): with L0 the optimal fibre length and V_max
 the maximal shortening velocity of the muscle [m/s],
@@ -287,41 +287,48 @@ _IMPLEMENTATIONS = {
 }  # fmt: skip
 
 
+# The overloads are compiled as calls, not inlined (inline="always"): the joint's muscle
+# kernels are themselves inlined into the right-hand side, and an inlined overload inside
+# them trips numba's SSA check (NumbaIRAssumptionWarning, an error under the tests'
+# filterwarnings). Each call's callee inlines the family's curve kernels; Fig. 8 runs as
+# fast as with the curves called directly (43-47 ms against 44-47 ms, within the noise).
+
+
 def _implementation(m, index):
     table = _IMPLEMENTATIONS.get(getattr(m, "instance_class", None))
     return None if table is None else table[index]
 
 
-@overload(active_force_length, inline="always")
+@overload(active_force_length)
 def _ov_active(delta_l, m):
     return _implementation(m, 0)
 
 
-@overload(active_force_length_slope, inline="always")
+@overload(active_force_length_slope)
 def _ov_active_slope(delta_l, m):
     return _implementation(m, 1)
 
 
-@overload(passive_force_length, inline="always")
+@overload(passive_force_length)
 def _ov_passive(delta_l, m):
     return _implementation(m, 2)
 
 
-@overload(passive_force_length_slope, inline="always")
+@overload(passive_force_length_slope)
 def _ov_passive_slope(delta_l, m):
     return _implementation(m, 3)
 
 
-@overload(passive_force_length_integral, inline="always")
+@overload(passive_force_length_integral)
 def _ov_passive_integral(delta_l, m):
     return _implementation(m, 4)
 
 
-@overload(force_velocity, inline="always")
+@overload(force_velocity)
 def _ov_velocity(v, m):
     return _implementation(m, 5)
 
 
-@overload(force_velocity_slope, inline="always")
+@overload(force_velocity_slope)
 def _ov_velocity_slope(v, side, m):
     return _implementation(m, 6)
