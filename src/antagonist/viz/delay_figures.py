@@ -7,7 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from antagonist.viz.plotting import TIME_LABEL, add_caption, pyplot
+from antagonist.viz.canvas import subplots
+from antagonist.viz.plotting import TIME_LABEL, add_caption
 
 __all__ = ["delay_stability_map", "plot_delayed_runs"]
 
@@ -20,10 +21,11 @@ def delay_stability_map(ds, spec):
     ``pulse_response_ratio``.
     """
     from matplotlib.colors import ListedColormap
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Rectangle
 
-    plt = pyplot()
     choices = [str(v) for v in ds["k_comp"].values]
-    fig, axes = plt.subplots(
+    fig, axes = subplots(
         1, len(choices), sharey=True, figsize=(4.2 * len(choices) + 2.6, 4.8), constrained_layout=True, squeeze=False
     )
     k = ds["stiffness"].values
@@ -48,10 +50,10 @@ def delay_stability_map(ds, spec):
         ax.grid(alpha=0.25)
     axes[0, 0].set_ylabel("delay on every path [ms]\n(afferent + efferent: twice as long)")
     handles = [
-        plt.Rectangle((0, 0), 1, 1, color="#f9dcdc", label="linear prediction: unstable (ρ ≥ 1)"),
-        plt.Line2D([], [], color="tab:red", lw=1.2, label="ρ = 1"),
-        plt.Line2D([], [], marker="x", color="black", ls="none", label="simulated: does not decay"),
-        plt.Line2D([], [], marker="o", ms=3, color="tab:blue", ls="none", label="simulated: decays"),
+        Rectangle((0, 0), 1, 1, color="#f9dcdc", label="linear prediction: unstable (ρ ≥ 1)"),
+        Line2D([], [], color="tab:red", lw=1.2, label="ρ = 1"),
+        Line2D([], [], marker="x", color="black", ls="none", label="simulated: does not decay"),
+        Line2D([], [], marker="o", ms=3, color="tab:blue", ls="none", label="simulated: decays"),
     ]
     fig.legend(handles=handles, fontsize=7, loc="outside right upper")
     fig.suptitle("Delay stability map: linear prediction and simulated pulse response", fontsize=10)
@@ -68,8 +70,7 @@ def delay_stability_map(ds, spec):
 
 def plot_delayed_runs(runs: dict, title: str, note: str = ""):
     """α(t) of closed-loop runs, one panel each with its reference: ``runs`` maps a label to a result."""
-    plt = pyplot()
-    fig, axes = plt.subplots(
+    fig, axes = subplots(
         len(runs), 1, sharex=True, sharey=True, figsize=(8.0, 1.7 * len(runs) + 1.2), constrained_layout=True
     )
     axes = np.atleast_1d(axes)
