@@ -27,6 +27,7 @@ from antagonist.engine.system import (
     MOTION,
     activation_states_kernel,
     events_kernel,
+    fibre_states_kernel,
     system_rates_kernel,
     system_start_kernel,
 )
@@ -76,8 +77,9 @@ def step_grid(samples: np.ndarray, switches: np.ndarray, dt: float):
     return grid, substeps, record
 
 
-# Classical RK4 on scalars: (α, ω) and the activation states (s1, s2: unused, rate 0,
-# without activation dynamics) stay in registers, and the right-hand side
+# Classical RK4 on scalars: (α, ω), the activation states (s1, s2: unused, rate 0,
+# without activation dynamics) and the fibre states (f1, f2: unused, rate 0, with rigid
+# tendons) stay in registers, and the right-hand side
 # (system_rates_kernel) is compiled into the step once, inside the loop over stages (not
 # once per stage: that would multiply the compiled code by four). The operations and their
 # order are those of the textbook loop (acc = 0 + k1/6 + k2/3 + k3/3 + k4/6; stage states
@@ -87,49 +89,57 @@ _WEIGHTS = (1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0)
 
 
 @array_kernel
-def rk4_kernel(t, h, t_window, y0, y1, y2, y3, command, sc, loads, contacts):
-    """One classical Runge-Kutta step of the system's rates from (α, ω, s1, s2) at t over h.
+def rk4_kernel(t, h, t_window, y0, y1, y2, y3, y4, y5, command, sc, loads, contacts):
+    """One classical Runge-Kutta step of the system's rates from (α, ω, s1, s2, f1, f2) at t over h.
 
     The contacts are held as ``contacts`` says (-1: they follow the state). Returns the
-    four new values.
+    six new values.
     """
-    z0, z1, z2, z3 = y0, y1, y2, y3
-    a0, a1, a2, a3 = 0.0, 0.0, 0.0, 0.0
+    z0, z1, z2, z3, z4, z5 = y0, y1, y2, y3, y4, y5
+    a0, a1, a2, a3, a4, a5 = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     for stage in range(4):
-        k0, k1, k2, k3 = system_rates_kernel(
-            t + _NODES[stage] * h, t_window, z0, z1, z2, z3, command, sc, loads, contacts
+        k0, k1, k2, k3, k4, k5 = system_rates_kernel(
+            t + _NODES[stage] * h, t_window, z0, z1, z2, z3, z4, z5, command, sc, loads, contacts
         )
         w = _WEIGHTS[stage]
         a0, a1, a2, a3 = a0 + w * k0, a1 + w * k1, a2 + w * k2, a3 + w * k3
+        a4, a5 = a4 + w * k4, a5 + w * k5
         if stage < 3:
             c = _NODES[stage + 1] * h
             z0, z1, z2, z3 = y0 + c * k0, y1 + c * k1, y2 + c * k2, y3 + c * k3
-    return y0 + h * a0, y1 + h * a1, y2 + h * a2, y3 + h * a3
+            z4, z5 = y4 + c * k4, y5 + c * k5
+    return y0 + h * a0, y1 + h * a1, y2 + h * a2, y3 + h * a3, y4 + h * a4, y5 + h * a5
 
 
 @loop_kernel
-def rk4_called_kernel(t, h, t_window, y0, y1, y2, y3, command, sc, loads, contacts):
+def rk4_called_kernel(t, h, t_window, y0, y1, y2, y3, y4, y5, command, sc, loads, contacts):
     """:func:`rk4_kernel` as a called function, for the rare path (one compiled copy for its call sites)."""
-    return rk4_kernel(t, h, t_window, y0, y1, y2, y3, command, sc, loads, contacts)
+    return rk4_kernel(t, h, t_window, y0, y1, y2, y3, y4, y5, command, sc, loads, contacts)
 
 
 @array_kernel
 def rk4_step_kernel(t, h, t_window, x, out, command, sc, loads, contacts):
     """:func:`rk4_kernel` on a state vector: the step from x into ``out`` (which may be ``x``)."""
     s1, s2 = activation_states_kernel(x, sc)
-    y0, y1, y2, y3 = rk4_kernel(t, h, t_window, x[0], x[1], s1, s2, command, sc, loads, contacts)
-    store_states_kernel(out, y0, y1, y2, y3, sc)
+    f1, f2 = fibre_states_kernel(x, sc)
+    y0, y1, y2, y3, y4, y5 = rk4_kernel(t, h, t_window, x[0], x[1], s1, s2, f1, f2, command, sc, loads, contacts)
+    store_states_kernel(out, y0, y1, y2, y3, y4, y5, sc)
 
 
 @array_kernel
-def store_states_kernel(x, y0, y1, y2, y3, sc):
-    """Write (α, ω, s1, s2) into the state vector (s1, s2 only with activation dynamics)."""
+def store_states_kernel(x, y0, y1, y2, y3, y4, y5, sc):
+    """Write (α, ω, s1, s2, f1, f2) into the state vector (s1, s2 only with activation
+    dynamics, f1, f2 only with compliant tendons)."""
     x[0] = y0
     x[1] = y1
     i = sc.activation_at
     if i >= 0:
         x[i] = y2
         x[i + 1] = y3
+    j = sc.tendon_at
+    if j >= 0:
+        x[j] = y4
+        x[j + 1] = y5
 
 
 _LOCATE_ITERATIONS = 40  # bisection halvings: a 1 ms step is resolved to ~1e-15 s
@@ -151,29 +161,30 @@ def step_through_events_kernel(t, h, t_window, x, command, sc, loads, word):
     remaining = h
     y0, y1 = x[0], x[1]
     y2, y3 = activation_states_kernel(x, sc)
+    y4, y5 = fibre_states_kernel(x, sc)
     for _ in range(_MAX_EVENTS_PER_STEP):
         held_word = word & ~MOTION
-        z0, z1, z2, z3 = rk4_called_kernel(t, remaining, t_window, y0, y1, y2, y3, command, sc, loads, held_word)
+        z0, z1, z2, z3, z4, z5 = rk4_called_kernel(t, remaining, t_window, y0, y1, y2, y3, y4, y5, command, sc, loads, held_word)
         if events_kernel(t_window, z0, z1, sc, loads) == word:
-            store_states_kernel(x, z0, z1, z2, z3, sc)
+            store_states_kernel(x, z0, z1, z2, z3, z4, z5, sc)
             return word
         lo, hi = 0.0, remaining
         for _ in range(_LOCATE_ITERATIONS):
             mid = 0.5 * (lo + hi)
-            z0, z1, z2, z3 = rk4_called_kernel(t, mid, t_window, y0, y1, y2, y3, command, sc, loads, held_word)
+            z0, z1, z2, z3, z4, z5 = rk4_called_kernel(t, mid, t_window, y0, y1, y2, y3, y4, y5, command, sc, loads, held_word)
             if events_kernel(t_window, z0, z1, sc, loads) == word:
                 lo = mid
             else:
                 hi = mid
-        y0, y1, y2, y3 = rk4_called_kernel(t, hi, t_window, y0, y1, y2, y3, command, sc, loads, held_word)
+        y0, y1, y2, y3, y4, y5 = rk4_called_kernel(t, hi, t_window, y0, y1, y2, y3, y4, y5, command, sc, loads, held_word)
         word = events_kernel(t_window, y0, y1, sc, loads)
         t += hi
         remaining -= hi
         if remaining <= 0.0:
-            store_states_kernel(x, y0, y1, y2, y3, sc)
+            store_states_kernel(x, y0, y1, y2, y3, y4, y5, sc)
             return word
-    y0, y1, y2, y3 = rk4_called_kernel(t, remaining, t_window, y0, y1, y2, y3, command, sc, loads, -1)
-    store_states_kernel(x, y0, y1, y2, y3, sc)
+    y0, y1, y2, y3, y4, y5 = rk4_called_kernel(t, remaining, t_window, y0, y1, y2, y3, y4, y5, command, sc, loads, -1)
+    store_states_kernel(x, y0, y1, y2, y3, y4, y5, sc)
     return events_kernel(t_window, y0, y1, sc, loads)
 
 
@@ -188,18 +199,22 @@ def interval_steps_kernel(t, h, m, t_window, x, command, sc, loads):
     """
     y0, y1 = x[0], x[1]
     y2, y3 = activation_states_kernel(x, sc)
+    y4, y5 = fibre_states_kernel(x, sc)
     word = events_kernel(t_window, y0, y1, sc, loads)
     for s in range(m):
-        z0, z1, z2, z3 = rk4_kernel(t + s * h, h, t_window, y0, y1, y2, y3, command, sc, loads, word & ~MOTION)
+        z0, z1, z2, z3, z4, z5 = rk4_kernel(
+            t + s * h, h, t_window, y0, y1, y2, y3, y4, y5, command, sc, loads, word & ~MOTION
+        )
         end = events_kernel(t_window, z0, z1, sc, loads)
         if end == word:
-            y0, y1, y2, y3 = z0, z1, z2, z3
+            y0, y1, y2, y3, y4, y5 = z0, z1, z2, z3, z4, z5
             continue
-        store_states_kernel(x, y0, y1, y2, y3, sc)
+        store_states_kernel(x, y0, y1, y2, y3, y4, y5, sc)
         word = step_through_events_kernel(t + s * h, h, t_window, x, command, sc, loads, word)
         y0, y1 = x[0], x[1]
         y2, y3 = activation_states_kernel(x, sc)
-    store_states_kernel(x, y0, y1, y2, y3, sc)
+        y4, y5 = fibre_states_kernel(x, sc)
+    store_states_kernel(x, y0, y1, y2, y3, y4, y5, sc)
 
 
 @array_kernel

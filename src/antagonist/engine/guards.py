@@ -33,6 +33,7 @@ __all__ = [
     "RunSize",
     "check_run_size",
     "check_steps",
+    "check_tendon_step",
     "out_of_bounds",
     "out_of_bounds_message",
     "rk4_stable_step",
@@ -118,7 +119,7 @@ def run_size(scenario) -> RunSize:
     output_samples = min(drive_samples, _sample_count(output_rate, duration))
     grid_points = drive_samples + n_switches
     dynamics = scenario.plant.activation_dynamics.enabled
-    n_states = 2 + (2 if dynamics else 0)
+    n_states = 2 + (2 if dynamics else 0) + (2 if scenario.plant.tendon.enabled else 0)
     engine_columns = n_states + 2 + drive_signals
     acting = sum(1 for load in scenario.loads if load.rows(1.0))
     # time, alpha, omega, the outputs, u1 and u2 with activation dynamics, each load, the drive's
@@ -242,6 +243,7 @@ def rk4_stable_step(stiffness: float, damping: float, inertia: float) -> float:
 
     For an undamped contact that is 2√2/ω_n ≈ 2.8/ω_n with ω_n = sqrt(k/J); damping
     moves it a little. Found by bisection on the RK4 amplification of both eigenvalues.
+    With J = 0 it is the first-order mode c θ' + k θ = 0 (rate k/c): 2.785 c/k.
     """
     roots = np.roots([inertia, damping, stiffness])
     scale = max(abs(roots))
@@ -258,6 +260,22 @@ def rk4_stable_step(stiffness: float, damping: float, inertia: float) -> float:
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if stable(mid) else (lo, mid)
     return lo
+
+
+def check_tendon_step(scenario, step: float) -> None:
+    """Refuse a fixed-engine step [s] above RK4's stable step for the compliant tendons' fibre mode."""
+    from antagonist.model.joint import plausible_angle_range
+    from antagonist.model.tendon import fibre_mode_bound
+
+    k, c = fibre_mode_bound(scenario.plant, plausible_angle_range(scenario.plant.joint, scenario.solver.max_penetration))
+    stable = rk4_stable_step(k, c, 0.0)
+    if step > stable:
+        raise ValidationError(
+            "solver.dt",
+            f"RK4 steps of {step:.3g} s are unstable for the compliant tendons' fibre mode (rate up to {k / c:.3g} "
+            f"1/s where only the fibre damping holds it): choose solver.dt <= {_round_down(stable):.3g} s, or the "
+            "reference engine with a stiff method (solver.engine = 'reference', solver.method = 'Radau' or 'BDF')",
+        )
 
 
 def _round_down(x: float) -> float:

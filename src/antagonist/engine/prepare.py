@@ -21,12 +21,19 @@ import numpy as np
 
 from antagonist.engine.drives import DriveKind, drive_kind
 from antagonist.engine.fixed_step import STATE_OUT_OF_BOUNDS, step_grid
-from antagonist.engine.guards import check_run_size, check_steps, out_of_bounds_message, state_bounds
+from antagonist.engine.guards import (
+    check_run_size,
+    check_steps,
+    check_tendon_step,
+    out_of_bounds_message,
+    state_bounds,
+)
 from antagonist.engine.system import SystemConstants
 from antagonist.inputs.loads import load_table, total_load_mass
 from antagonist.model.activation_dynamics import activation_states
 from antagonist.model.joint import joint_states, plausible_angle_range
 from antagonist.model.states import StateLayout
+from antagonist.model.tendon import tendon_states
 
 __all__ = ["PreparedRun", "RunPlan", "prepare", "sample_times", "switch_times", "system_layout"]
 
@@ -122,6 +129,8 @@ def system_layout(scenario) -> StateLayout:
         parts.append(
             ("activation_dynamics", activation_states(getattr(initial, "a1", None), getattr(initial, "a2", None)))
         )
+    if scenario.plant.tendon.enabled:
+        parts.append(("tendon", tendon_states()))
     return StateLayout.of(parts)
 
 
@@ -180,6 +189,8 @@ def prepare(scenario) -> RunPlan:
         plant=plant.constants(total_load_mass(scenario.loads)),  # plus the plant's own tip mass
         activation=dynamics.constants(),
         activation_at=layout.slices["activation_dynamics"].start if dynamics.enabled else -1,
+        tendon=plant.tendon.constants(),
+        tendon_at=layout.slices["tendon"].start if plant.tendon.enabled else -1,
     )
     switches = switch_times(scenario)
     rate = kind.sample_rate(scenario.activation, scenario.output.sample_rate)
@@ -188,6 +199,8 @@ def prepare(scenario) -> RunPlan:
     )
     if scenario.solver.engine == "fixed":
         check_steps(scenario, float(substeps.sum(dtype=float)), grid.size, exact=True)
+        if plant.tendon.enabled:
+            check_tendon_step(scenario, float(np.max(np.diff(grid) / substeps)) if substeps.size else 0.0)
     lower, upper = state_bounds(layout)
     # Every array is the run's own: arrays shared by the threads of a batch would have their
     # reference counts updated by all of them at once, which serialises the threads.

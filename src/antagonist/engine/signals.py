@@ -26,6 +26,8 @@ def signal_names(plan: RunPlan) -> list[str]:
     names = ["alpha", "omega", "a1", "a2"]
     if plan.scenario.plant.activation_dynamics.enabled:
         names += ["u1", "u2"]
+    if plan.scenario.plant.tendon.enabled:
+        names += [s.name for s in plan.layout.states[plan.layout.slices["tendon"]]]
     names += list(OUTPUT_SIGNALS[2:]) + load_signal_names(_acting_loads(plan)) + list(plan.kind.signals)
     return names
 
@@ -57,6 +59,10 @@ def run_signals(plan: RunPlan, samples, states, excitations, control) -> dict[st
     if plan.scenario.plant.activation_dynamics.enabled:
         signals["u1"] = excitations[:, 0].copy()
         signals["u2"] = excitations[:, 1].copy()
+    if plan.scenario.plant.tendon.enabled:  # the fibres' length deviations
+        part = plan.layout.slices["tendon"]
+        for j, state in zip(range(part.start, part.stop), plan.layout.states[part], strict=True):
+            signals[state.name] = states[:, j].copy()
     signals.update({name: out[:, j].copy() for j, name in enumerate(OUTPUT_SIGNALS) if j >= 2})
     for j, name in enumerate(load_signal_names(acting)):
         signals[name] = per_load[:, j].copy()

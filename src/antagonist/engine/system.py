@@ -3,7 +3,8 @@
 One state vector ``x`` holds every part's states, laid end to end as the parts declare
 them (:class:`~antagonist.model.states.StateLayout`): the joint's mechanics first
 (α, ω: eq. 7), then, where a scenario switches them on, the muscles' activations
-(a1, a2: :mod:`antagonist.model.activation_dynamics`). The drive
+(a1, a2: :mod:`antagonist.model.activation_dynamics`), then, with compliant tendons,
+the fibres' length deviations (ΔL_f,1, ΔL_f,2: :mod:`antagonist.model.tendon`). The drive
 (:mod:`antagonist.engine.drives`: a schedule or a controller) gives the excitations
 (u1, u2); the loads come from the load table (:mod:`antagonist.inputs.loads`).
 
@@ -40,9 +41,16 @@ from antagonist.model.joint import (
     joint_stiffness_kernel,
     joint_viscosity_kernel,
     limit_contact_kernel,
+    limit_torque_in_contact_kernel,
     limit_torque_kernel,
     muscle_force_kernel,
     net_torque_kernel,
+)
+from antagonist.model.tendon import (
+    TendonConstants,
+    fibre_equilibrium_kernel,
+    series_stiffness_kernel,
+    tendon_unit_kernel,
 )
 
 __all__ = [
@@ -61,12 +69,16 @@ class SystemConstants(NamedTuple):
     """The system's constants as the kernels see them.
 
     ``activation_at`` is the index of a1 in the state vector (a2 follows), or -1 when the
-    activations are the excitations (no activation dynamics, as in the paper).
+    activations are the excitations (no activation dynamics, as in the paper);
+    ``tendon_at`` the index of the extensor's fibre length deviation (the flexor's
+    follows), or -1 with rigid tendons (the paper).
     """
 
     plant: PlantConstants
     activation: ActivationConstants
     activation_at: int
+    tendon: TendonConstants
+    tendon_at: int
 
 
 @array_kernel
@@ -79,11 +91,32 @@ def muscle_activations_kernel(x, u1, u2, sc):
 
 
 @array_kernel
-def system_rates_kernel(t, t_window, alpha, omega, s1, s2, command, sc, loads, contacts):
-    """The whole system's rates at time t: (dα/dt, dω/dt, ds1/dt, ds2/dt).
+def tendon_acceleration_kernel(alpha, omega, a1, a2, f1, f2, tau_load, pc, tc, contacts):
+    """dω/dt of eq. (7) with compliant tendons, and the fibres' shortening velocities.
+
+    The muscle torque is r (F_T,2 − F_T,1), the tendons' forces at the fibre states (f1, f2);
+    stops and gravity as in :func:`~antagonist.model.joint.angular_acceleration_kernel`.
+    Returns (dω/dt, V_f,1, V_f,2).
+    """
+    r = pc.r
+    ft1, v1 = tendon_unit_kernel(pc.extensor.l_off + r * alpha, f1, a1, pc.extensor, tc)
+    ft2, v2 = tendon_unit_kernel(pc.flexor.l_off - r * alpha, f2, a2, pc.flexor, tc)
+    if contacts < 0:
+        stop = limit_torque_kernel(alpha, omega, pc)
+    else:
+        stop = limit_torque_in_contact_kernel(alpha, omega, pc, contacts & 3)
+    tau = r * (ft2 - ft1) + stop
+    return (tau - gravity_torque_kernel(alpha, pc) - tau_load) / pc.inertia, v1, v2
+
+
+@array_kernel
+def system_rates_kernel(t, t_window, alpha, omega, s1, s2, f1, f2, command, sc, loads, contacts):
+    """The whole system's rates at time t: (dα/dt, dω/dt, ds1/dt, ds2/dt, df1/dt, df2/dt).
 
     (α, ω) are the joint's states; (s1, s2) the muscles' activations where they are
-    states (``sc.activation_at >= 0``), and ignored otherwise (their rates are then 0).
+    states (``sc.activation_at >= 0``), and ignored otherwise (their rates are then 0);
+    (f1, f2) the fibres' length deviations where the tendons are compliant
+    (``sc.tendon_at >= 0``), ignored otherwise (rates 0).
     ``command`` is the drive's command over the current grid interval (six numbers, see
     :mod:`antagonist.engine.drives`); ``t_window`` (a time strictly inside the current
     segment between switch times) decides which loads are active. ``contacts = -1`` lets
@@ -104,7 +137,10 @@ def system_rates_kernel(t, t_window, alpha, omega, s1, s2, command, sc, loads, c
         a1, a2 = u1, u2
     # Joint mechanics (7).
     tau_load = external_torque_kernel(t, t_window, alpha, omega, loads, contacts)
-    return omega, angular_acceleration_kernel(alpha, omega, a1, a2, tau_load, sc.plant, contacts), ds1, ds2
+    if sc.tendon_at >= 0:  # compliant tendons: the fibres' lengths are states
+        d_omega, v1, v2 = tendon_acceleration_kernel(alpha, omega, a1, a2, f1, f2, tau_load, sc.plant, sc.tendon, contacts)
+        return omega, d_omega, ds1, ds2, -v1, -v2
+    return omega, angular_acceleration_kernel(alpha, omega, a1, a2, tau_load, sc.plant, contacts), ds1, ds2, 0.0, 0.0
 
 
 @array_kernel
@@ -117,28 +153,53 @@ def activation_states_kernel(x, sc):
 
 
 @array_kernel
+def fibre_states_kernel(x, sc):
+    """(f1, f2) of :func:`system_rates_kernel` from the state vector (0, 0 with rigid tendons)."""
+    i = sc.tendon_at
+    if i < 0:
+        return 0.0, 0.0
+    return x[i], x[i + 1]
+
+
+@array_kernel
 def system_rhs_kernel(t, t_window, x, command, sc, loads, contacts, dx):
     """dx/dt of the whole system at time t, written into ``dx``: :func:`system_rates_kernel`
-    laid out as the state vector (the joint's states first, then the activations)."""
+    laid out as the state vector (the joint's states first, then the activations, then the fibres)."""
     s1, s2 = activation_states_kernel(x, sc)
-    d_alpha, d_omega, ds1, ds2 = system_rates_kernel(t, t_window, x[0], x[1], s1, s2, command, sc, loads, contacts)
+    f1, f2 = fibre_states_kernel(x, sc)
+    d_alpha, d_omega, ds1, ds2, df1, df2 = system_rates_kernel(
+        t, t_window, x[0], x[1], s1, s2, f1, f2, command, sc, loads, contacts
+    )
     dx[0] = d_alpha
     dx[1] = d_omega
     i = sc.activation_at
     if i >= 0:
         dx[i] = ds1
         dx[i + 1] = ds2
+    j = sc.tendon_at
+    if j >= 0:
+        dx[j] = df1
+        dx[j + 1] = df2
 
 
 @array_kernel
 def system_start_kernel(x, held, sc):
-    """At t = 0, after the drive's first sample: activations declared NaN start at u(0)."""
+    """At t = 0, after the drive's first sample: activations declared NaN start at u(0),
+    fibres declared NaN at rest in balance with their tendons (at α(0) and a(0))."""
     i = sc.activation_at
     if i >= 0:
         if math.isnan(x[i]):
             x[i] = held[0]
         if math.isnan(x[i + 1]):
             x[i + 1] = held[1]
+    j = sc.tendon_at
+    if j >= 0:
+        pc = sc.plant
+        a1, a2 = muscle_activations_kernel(x, held[0], held[1], sc)
+        if math.isnan(x[j]):
+            x[j] = fibre_equilibrium_kernel(pc.extensor.l_off + pc.r * x[0], a1, pc.extensor, sc.tendon)
+        if math.isnan(x[j + 1]):
+            x[j + 1] = fibre_equilibrium_kernel(pc.flexor.l_off - pc.r * x[0], a2, pc.flexor, sc.tendon)
 
 
 @array_kernel
@@ -202,11 +263,14 @@ def system_outputs_kernel(t, x, held, sc, loads, row_owner, out, per_load):
     a1, a2 = muscle_activations_kernel(x, held[0], held[1], sc)
     out[0] = a1
     out[1] = a2
-    out[2] = muscle_force_kernel(pc.extensor.l_off + r * alpha, -r * omega, a1, pc.extensor)
-    out[3] = muscle_force_kernel(pc.flexor.l_off - r * alpha, r * omega, a2, pc.flexor)
-    out[4] = net_torque_kernel(alpha, omega, a1, a2, pc)
-    out[5] = joint_stiffness_kernel(alpha, omega, a1, a2, pc)
-    out[6] = joint_viscosity_kernel(alpha, omega, a1, a2, 1.0, pc)
+    if sc.tendon_at >= 0:
+        tendon_outputs_kernel(alpha, a1, a2, x[sc.tendon_at], x[sc.tendon_at + 1], pc, sc.tendon, out)
+    else:
+        out[2] = muscle_force_kernel(pc.extensor.l_off + r * alpha, -r * omega, a1, pc.extensor)
+        out[3] = muscle_force_kernel(pc.flexor.l_off - r * alpha, r * omega, a2, pc.flexor)
+        out[4] = net_torque_kernel(alpha, omega, a1, a2, pc)
+        out[5] = joint_stiffness_kernel(alpha, omega, a1, a2, pc)
+        out[6] = joint_viscosity_kernel(alpha, omega, a1, a2, 1.0, pc)
     out[7] = gravity_torque_kernel(alpha, pc)
     out[8] = limit_torque_kernel(alpha, omega, pc)
     for j in range(per_load.shape[0]):
@@ -217,6 +281,28 @@ def system_outputs_kernel(t, x, held, sc, loads, row_owner, out, per_load):
         per_load[row_owner[k]] += tau
         total += tau
     out[9] = total
+
+
+@array_kernel
+def tendon_outputs_kernel(alpha, a1, a2, f1, f2, pc, tc, out):
+    """Forces, torque, stiffness and viscosity (``out[2:7]``) with compliant tendons.
+
+    The forces are the tendons'; the stiffness is the series one, r² Σ k_m k_t/(k_m + k_t),
+    with each fibre's stiffness at its current velocity; the viscosity −∂τ/∂ω is 0: the
+    tendons' forces depend on α and the fibre states, not on ω.
+    """
+    r = pc.r
+    d1 = pc.extensor.l_off + r * alpha
+    d2 = pc.flexor.l_off - r * alpha
+    ft1, v1 = tendon_unit_kernel(d1, f1, a1, pc.extensor, tc)
+    ft2, v2 = tendon_unit_kernel(d2, f2, a2, pc.flexor, tc)
+    out[2] = ft1
+    out[3] = ft2
+    out[4] = r * (ft2 - ft1)
+    k1 = series_stiffness_kernel(f1, d1 - f1, v1, a1, pc.extensor, tc)
+    k2 = series_stiffness_kernel(f2, d2 - f2, v2, a2, pc.flexor, tc)
+    out[5] = r * r * (k1 + k2)
+    out[6] = 0.0
 
 
 @loop_kernel

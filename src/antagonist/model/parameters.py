@@ -26,6 +26,7 @@ from antagonist.keypaths import parse_path
 from antagonist.model.activation_dynamics import ActivationDynamics
 from antagonist.model.constants import MuscleConstants, PlantConstants
 from antagonist.model.paper import TABLE_1, WORKING_RANGE
+from antagonist.model.tendon import Tendon
 from antagonist.validation import Bounds, Validated, check_number, param
 
 __all__ = ["JointParams", "LimitParams", "MuscleParams", "PlantParams", "get_path", "replace_path"]
@@ -126,6 +127,7 @@ class PlantParams(Validated):
     activation_dynamics: ActivationDynamics = param(
         ActivationDynamics(), doc="excitation -> activation of both muscles (off: a = u, as in the paper)"
     )
+    tendon: Tendon = param(Tendon(), doc="the tendons in series with both muscles (rigid: as in the paper)")
 
     def constants(self, load_mass: float = 0.0) -> PlantConstants:
         """The kernel record for this plant; ``load_mass`` [kg] is added to its :attr:`tip_mass`.

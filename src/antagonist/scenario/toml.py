@@ -24,6 +24,7 @@ from antagonist.inputs.loads import LOAD_TYPES, Load
 from antagonist.inputs.schedule import ActivationSchedule
 from antagonist.keypaths import check_tree, flatten_keys, with_changes
 from antagonist.model.activation_dynamics import ActivationDynamics
+from antagonist.model.tendon import Tendon
 from antagonist.model.parameters import PlantParams
 from antagonist.model.presets import PRESETS, preset
 from antagonist.scenario.bundled import resolve_file
@@ -170,14 +171,18 @@ def _check_schema(data: dict):
         raise ValidationError("schema", f"unsupported scenario schema {version!r}; this version reads {SCHEMA_VERSION}")
 
 
-_DYNAMICS_KEYS = [f.name for f in dataclasses.fields(ActivationDynamics)]
+#: The shorthand tables of ``[params]``: each is ``overrides.<name>`` with its own keys.
+_SHORTHANDS = {
+    "activation_dynamics": [f.name for f in dataclasses.fields(ActivationDynamics)],
+    "tendon": [f.name for f in dataclasses.fields(Tendon)],
+}
 
 
 def _plant(table) -> tuple[PlantParams, str]:
-    """``[params]``: a preset, ``overrides`` by key path, and ``activation_dynamics``, a
-    shorthand for ``overrides.activation_dynamics``."""
+    """``[params]``: a preset, ``overrides`` by key path, and ``activation_dynamics`` and
+    ``tendon``, shorthands for ``overrides.activation_dynamics`` and ``overrides.tendon``."""
     require_table("params", table)
-    reject_unknown("params", table, {"preset", "overrides", "activation_dynamics"})
+    reject_unknown("params", table, {"preset", "overrides", *_SHORTHANDS})
     name = table.get("preset", "paper")
     if not isinstance(name, str) or name not in PRESETS:
         raise ValidationError("params.preset", f"unknown preset {name!r}; choose one of: {', '.join(PRESETS)}")
@@ -193,18 +198,21 @@ def _plant(table) -> tuple[PlantParams, str]:
             plant = plant.replace({key: value})
         except ValidationError as err:
             raise err.under("params.overrides") from None
-    dynamics = table.get("activation_dynamics", {})
-    require_table("params.activation_dynamics", dynamics)
-    reject_unknown("params.activation_dynamics", dynamics, _DYNAMICS_KEYS)
-    for key, value in dynamics.items():
-        path = f"activation_dynamics.{key}"
-        if path in overridden:
-            raise ValidationError(f"params.{path}", f"is also set as params.overrides.{path}; set it once")
-        try:
-            plant = plant.replace({path: value})
-        except ValidationError as err:
-            raise err.under("params") from None
-    return plant, name + (" + overrides" if overrides or dynamics else "")
+    shorthands = False
+    for part, keys in _SHORTHANDS.items():
+        values = table.get(part, {})
+        require_table(f"params.{part}", values)
+        reject_unknown(f"params.{part}", values, keys)
+        shorthands |= bool(values)
+        for key, value in values.items():
+            path = f"{part}.{key}"
+            if path in overridden:
+                raise ValidationError(f"params.{path}", f"is also set as params.overrides.{path}; set it once")
+            try:
+                plant = plant.replace({path: value})
+            except ValidationError as err:
+                raise err.under("params") from None
+    return plant, name + (" + overrides" if overrides or shorthands else "")
 
 
 def _load(i: int, table) -> Load:
