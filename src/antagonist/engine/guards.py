@@ -122,8 +122,8 @@ def run_size(scenario) -> RunSize:
     n_states = 2 + (2 if dynamics else 0) + (2 if scenario.plant.tendon.enabled else 0)
     engine_columns = n_states + 2 + drive_signals
     acting = sum(1 for load in scenario.loads if load.rows(1.0))
-    # time, alpha, omega, the outputs, u1 and u2 with activation dynamics, each load, the drive's
-    columns = 3 + len(OUTPUT_SIGNALS) + (2 if dynamics else 0) + acting + drive_signals
+    # time, alpha, omega, the outputs, u1 and u2 (activation dynamics), the fibres (tendons), each load, the drive's
+    columns = 3 + len(OUTPUT_SIGNALS) + n_states - 2 + acting + drive_signals
     if solver.engine == "fixed":
         steps = max(grid_points - 1.0, duration / solver.dt)
     else:
