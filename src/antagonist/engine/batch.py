@@ -25,6 +25,7 @@ from antagonist.control.controller import CONTROLLER_SIGNALS
 from antagonist.engine.drives import drive_kind
 from antagonist.engine.fixed_step import fail_size, run_fixed_step_kernel
 from antagonist.engine.guards import MB, check_run_size
+from antagonist.engine.lane_batch import lane_groups, run_lane_group
 from antagonist.engine.prepare import RunPlan, prepare
 from antagonist.engine.results import SIGNAL_LONG_NAMES, SIGNAL_UNITS, flat_fields
 from antagonist.engine.signals import load_signal_names, run_signals
@@ -290,17 +291,26 @@ def _as_fixed(solver: SolverOptions) -> SolverOptions:
 def _run_chunk(chunk: list[RunPlan]):
     """Run prepared variants in parallel; per variant (states, excitations, control, code, fail).
 
-    numba's typed lists hold one type, so the variants are run in groups of one record
-    type each (a batch of schedules and controllers is two parallel calls).
+    Variants that share a step grid, a state layout and a drive kind run on the lane
+    kernel (:mod:`antagonist.engine.lane_batch`: many variants per thread, SIMD across
+    them); the others on ``_run_many``, one variant per thread. numba's typed lists hold
+    one type, so those run in groups of one record type each.
     """
     n = len(chunk)
-    states = [np.empty((p.samples.size, p.run.x0.size)) for p in chunk]
-    excitations = [np.empty((p.samples.size, 2)) for p in chunk]
-    controls = [np.empty((p.samples.size, len(p.kind.signals))) for p in chunk]
-    fails = [np.zeros(fail_size(p.run.x0.size)) for p in chunk]
+    states, excitations, controls, fails = [None] * n, [None] * n, [None] * n, [None] * n
     codes = np.zeros(n, dtype=np.int64)
+    lane_sets, rest = lane_groups(chunk)
+    for members in lane_sets:
+        group = run_lane_group([chunk[j] for j in members])
+        for k, j in enumerate(members):
+            states[j], excitations[j], controls[j], codes[j], fails[j] = (part[k] for part in group)
     groups: dict = {}
-    for j, p in enumerate(chunk):
+    for j in rest:
+        p = chunk[j]
+        states[j] = np.empty((p.samples.size, p.run.x0.size))
+        excitations[j] = np.empty((p.samples.size, 2))
+        controls[j] = np.empty((p.samples.size, len(p.kind.signals)))
+        fails[j] = np.zeros(fail_size(p.run.x0.size))
         groups.setdefault(numba.typeof(p.run), []).append(j)
     for members in groups.values():
         group_codes = np.zeros(len(members), dtype=np.int64)
