@@ -45,14 +45,19 @@ MIN_LANE_GROUP = LANES
 
 
 def _key(plan):
-    """What variants of one lane group share, or None if the variant cannot run on lanes."""
+    """What variants of one lane group share, or None if the variant cannot run on lanes.
+
+    The lanes are rebuilt from packed numbers (:mod:`antagonist.engine.lane_block`), so a
+    group needs one drive record class with tables of one shape, one state layout and one
+    load-table size; every other number may differ.
+    """
     run = plan.run
     if not plan.kind.builtin or not isinstance(run.drive, DRIVE_RECORDS) or run.loads.shape[0] > MAX_LANE_LOAD_ROWS:
         return None
     tables = tuple(a.shape for a in run.drive if isinstance(a, np.ndarray))
     memory = plan.kind.memory_size(plan.scenario.activation)
     grid = (run.grid.size, float(run.grid[0]), float(run.grid[-1]), int(run.substeps.sum()), run.samples.size)
-    return (numba.typeof(run), run.x0.size, run.system.activation_at, run.loads.shape[0], tables, memory, grid)
+    return (type(run.drive), tables, run.x0.size, run.system.activation_at, run.loads.shape, memory, grid)
 
 
 def _same_grid(a, b) -> bool:

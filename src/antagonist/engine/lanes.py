@@ -99,14 +99,9 @@ def lane_column(ws, lane, first, n):
 
 @array_kernel
 def lane_command(ws, lane, first):
-    return (
-        ws[first, lane],
-        ws[first + 1, lane],
-        ws[first + 2, lane],
-        ws[first + 3, lane],
-        ws[first + 4, lane],
-        ws[first + 5, lane],
-    )
+    """The lane's command (six numbers from row ``first``), read with the workspace's constant strides."""
+    c = lane_view(ws, first * LANES + lane, (6,), (LANES,))
+    return (c[0], c[1], c[2], c[3], c[4], c[5])
 
 
 # ---------------------------------------------------------------------------- vector passes
@@ -163,20 +158,21 @@ def end_pass(h, t_window, ws, words, redo, tokens, like):
     ns_token, nr_token, at_token = tokens
     ns = len(ns_token)
     lay = workspace_layout(ns, len(nr_token))
+    # Three loops rather than one: each vectorises alone, LLVM does not split the one.
+    for j in range(ns):
+        for lane in range(LANES):
+            ws[lay[9] + j, lane] = ws[lay[4] + j, lane] + h * ws[lay[7] + j, lane]
     marked = 0
     for lane in range(LANES):
         sc = lane_system(ws, lane, at_token, like)
-        x = lane_column(ws, lane, lay[4], ns)
-        acc = lane_column(ws, lane, lay[7], ns)
-        trial = lane_column(ws, lane, lay[9], ns)
-        for j in range(ns):
-            trial[j] = x[j] + h * acc[j]
-        end = _events(t_window, trial, sc, lane_loads(ws, lane, lay[2], nr_token))
-        same = end == words[lane]
-        for j in range(ns):
-            x[j] = trial[j] if same else x[j]
-        redo[lane] = 0 if same else 1
-        marked += redo[lane]
+        end = _events(t_window, lane_column(ws, lane, lay[9], ns), sc, lane_loads(ws, lane, lay[2], nr_token))
+        mark = 0 if end == words[lane] else 1
+        redo[lane] = mark
+        marked += mark
+    for j in range(ns):
+        for lane in range(LANES):
+            if redo[lane] == 0:
+                ws[lay[4] + j, lane] = ws[lay[9] + j, lane]
     return marked
 
 
