@@ -9,7 +9,7 @@ Variants share a group when they have
 
 * the same step grid (grid times, RK4 steps per interval, recorded samples);
 * the same state layout (states, the activations' index);
-* the same drive record type, one of :data:`~antagonist.engine.lanes.DRIVE_RECORDS`
+* the same drive record type, one of :data:`~antagonist.engine.lane_block.DRIVE_RECORDS`
   (the package's schedule and controller), with tables of the same shapes and the same
   drive memory size;
 * the same number of load-table rows, at most :data:`MAX_LANE_LOAD_ROWS`.
@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import concurrent.futures
 import itertools
+import threading
 
 import numba
 import numpy as np
@@ -78,9 +79,8 @@ def lane_groups(plans) -> tuple[list[list[int]], list[int]]:
             rest.append(j)
             continue
         members.append(j)
-    lanes = []
-    for members in groups.values():
-        (lanes.append(members) if len(members) >= MIN_LANE_GROUP else rest.extend(members))
+    lanes = [members for members in groups.values() if len(members) >= MIN_LANE_GROUP]
+    rest += [j for members in groups.values() if len(members) < MIN_LANE_GROUP for j in members]
     return lanes, sorted(rest)
 
 
@@ -137,10 +137,11 @@ def run_lane_group(plans):
     args += (tokens, (run.system, run.drive))
     n_blocks = blocks[0].shape[0]
     order = itertools.count()  # next() on a count is atomic under the GIL: each block runs once
+    stop = threading.Event()
 
     def worker():
         for block in order:
-            if block >= n_blocks:
+            if block >= n_blocks or stop.is_set():
                 return
             run_lanes_kernel(block, *args)  # releases the GIL while it runs
 
@@ -148,8 +149,13 @@ def run_lane_group(plans):
     if threads == 1:
         worker()
     else:
-        run_lanes_kernel(next(order), *args)  # compiled (or loaded) once, before the threads start
+        # numba compiles (or loads) the kernel once under its compiler lock, whichever thread asks first.
         with concurrent.futures.ThreadPoolExecutor(threads) as pool:
-            for done in [pool.submit(worker) for _ in range(threads)]:
-                done.result()
+            running = [pool.submit(worker) for _ in range(threads)]
+            try:
+                for done in running:
+                    done.result()
+            except BaseException:  # Ctrl-C or a failure: the other threads finish their block and stop
+                stop.set()
+                raise
     return list(states), list(excitations), list(control), codes, list(fail)

@@ -45,7 +45,8 @@ __all__ = ["DRIVE_RECORDS", "drive_numbers", "lane_drive", "run_lanes_kernel"]
 
 #: The drive records the lane kernel rebuilds per lane (:func:`lane_drive`).
 DRIVE_RECORDS = (ScheduleDrive, ControllerDrive)
-# The stages of the fixed-step engine's classical RK4 step (fixed_step.rk4_step_kernel).
+# The stages of the fixed-step engine's classical RK4 step, as fixed_step.rk4_step_kernel
+# takes them: stage times t + node h, weighted sum from 0, stage states x + (node h) k.
 _NODES = (0.0, 0.5, 0.5, 1.0)
 _WEIGHTS = (1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0)
 

@@ -50,9 +50,6 @@ _N_PLANT = leaf_count(PlantConstants)
 _N_SYSTEM = _N_PLANT + leaf_count(ActivationConstants)
 _rhs = inlined(system_rhs_kernel)
 _events = inlined(events_kernel)
-# The stages of the fixed-step engine's classical RK4 step (fixed_step.rk4_step_kernel).
-_NODES = (0.0, 0.5, 0.5, 1.0)
-_WEIGHTS = (1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0)
 
 
 @array_kernel
