@@ -135,7 +135,9 @@ def test_series_stiffness_matches_a_finite_difference_of_the_equilibrium_torque(
     # A stiff tendon gives back eq. (9): k_m k_t / (k_m + k_t) -> k_m.
     stiff = _compliant(calibrated, strain_at_one_norm_force=1e-6)
     rigid = ag.joint_stiffness(calibrated, alpha[:200], 0.0, a1[:200], a2[:200])
-    np.testing.assert_allclose(series_joint_stiffness(stiff, alpha[:200], a1[:200], a2[:200]), rigid, rtol=2e-3, atol=1e-3)
+    np.testing.assert_allclose(
+        series_joint_stiffness(stiff, alpha[:200], a1[:200], a2[:200]), rigid, rtol=2e-3, atol=1e-3
+    )
 
 
 def test_rigid_is_the_default_and_adds_no_states():
