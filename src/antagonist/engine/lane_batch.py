@@ -50,10 +50,12 @@ def _key(plan):
 
     The lanes are rebuilt from packed numbers (:mod:`antagonist.engine.lane_block`), so a
     group needs one drive record class with tables of one shape, one state layout and one
-    load-table size; every other number may differ.
+    load-table size, and rigid tendons; every other number may differ.
     """
     run = plan.run
     if not plan.kind.builtin or not isinstance(run.drive, DRIVE_RECORDS) or run.loads.shape[0] > MAX_LANE_LOAD_ROWS:
+        return None
+    if run.system.tendon_at >= 0:  # compliant tendons: their fibre states are not packed into lanes
         return None
     tables = tuple(a.shape for a in run.drive if isinstance(a, np.ndarray))
     memory = plan.kind.memory_size(plan.scenario.activation)

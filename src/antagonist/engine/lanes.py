@@ -77,10 +77,12 @@ def workspace_layout(ns, nr):
 
 @array_kernel
 def lane_system(ws, lane, at_token, like):
-    """A lane's SystemConstants; the activations' index is the group's, known at compile time."""
+    """A lane's SystemConstants; the activations' index is the group's, known at compile time.
+
+    Lane groups have rigid tendons (:func:`~antagonist.engine.lane_batch.lane_groups`)."""
     plant = lane_record(ws, lane, LANES, like.plant)
     activation = lane_record(ws, _N_PLANT * LANES + lane, LANES, like.activation)
-    return SystemConstants(plant, activation, len(at_token) - 1)
+    return SystemConstants(plant, activation, len(at_token) - 1, like.tendon, -1)  # rigid tendons only
 
 
 @array_kernel
