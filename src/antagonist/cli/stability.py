@@ -6,7 +6,6 @@ import argparse
 
 from antagonist.cli.common import emit, number
 from antagonist.errors import ValidationError
-from antagonist.validation import Bounds
 
 _PATHS = ("spindle", "load", "stiffness", "efferent")
 _K_COMP = ("command", "muscles", "delayed")
@@ -53,7 +52,7 @@ def add_parser(subparsers):
     p.add_argument("scenario", metavar="SCENARIO", help="a scenario TOML file, or the name of a shipped one")
     p.add_argument(
         "--delay",
-        type=number(Bounds(ge=0.0, le=0.1), "s"),
+        type=number("s", ge=0.0, le=0.1),
         default=None,
         help="delay of each of the --paths [s], in [0, 0.1], a whole number of controller samples "
         "(default: the scenario's own delays)",
@@ -69,13 +68,13 @@ def add_parser(subparsers):
     p.add_argument("--margin", action="store_true", help="also scan the delay of the --paths for the margin")
     p.add_argument(
         "--max-delay",
-        type=number(Bounds(ge=0.0, le=0.1), "s"),
+        type=number("s", ge=0.0, le=0.1),
         default=0.1,
         help="the longest delay --margin scans [s] (default: %(default)s)",
     )
     p.add_argument(
         "--at",
-        type=number(Bounds(ge=0.0), "s"),
+        type=number("s", ge=0.0),
         default=None,
         help="the time whose references the loop rests at [s] (default: the end of the run)",
     )
