@@ -27,6 +27,7 @@ from antagonist.model.activation_dynamics import ActivationDynamics
 from antagonist.model.constants import MuscleConstants, PlantConstants
 from antagonist.model.curves import FAMILIES, muscle_record
 from antagonist.model.paper import TABLE_1, WORKING_RANGE
+from antagonist.model.tendon import Tendon
 from antagonist.validation import Bounds, Validated, check_number, param
 
 __all__ = ["JointParams", "LimitParams", "MuscleParams", "PlantParams", "get_path", "replace_path"]
@@ -144,6 +145,7 @@ class PlantParams(Validated):
         "'degroote2016_opensim' (OpenSim 4.6's)",
         choices=tuple(FAMILIES),
     )
+    tendon: Tendon = param(Tendon(), doc="the tendons in series with both muscles (rigid: as in the paper)")
 
     def constants(self, load_mass: float = 0.0) -> PlantConstants:
         """The kernel record for this plant; ``load_mass`` [kg] is added to its :attr:`tip_mass`.
