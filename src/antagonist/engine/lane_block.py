@@ -55,7 +55,8 @@ def drive_numbers(drive) -> list[float]:
     """A drive record's numbers in the order :func:`lane_drive` reads them."""
     if isinstance(drive, ScheduleDrive):
         return [float(drive.linear), *drive.table.ravel()]
-    return [*drive.cc, float(drive.window), float(drive.limit), *drive.position.ravel(), *drive.stiffness.ravel()]
+    numbers = [*drive.cc, float(drive.window), float(drive.limit), float(drive.history)]
+    return numbers + [*drive.position.ravel(), *drive.stiffness.ravel()]
 
 
 def lane_drive(like, numbers):  # pragma: no cover - replaced by the overload in compiled code
@@ -76,11 +77,11 @@ def _lane_drive(like, numbers):
 
         def controller(like, numbers):
             n = len(like.cc)
-            at = n + 2 + like.position.size
-            position = block_view(numbers, n + 2, like.position.shape)
+            at = n + 3 + like.position.size
+            position = block_view(numbers, n + 3, like.position.shape)
             stiffness = block_view(numbers, at, like.stiffness.shape)
             return ControllerDrive(
-                lane_record(numbers, 0, 1, like.cc), position, stiffness, int(numbers[n]), numbers[n + 1]
+                lane_record(numbers, 0, 1, like.cc), position, stiffness, int(numbers[n]), numbers[n + 1], int(numbers[n + 2])
             )
 
         return controller
