@@ -135,12 +135,15 @@ def test_series_stiffness_matches_a_finite_difference_of_the_equilibrium_torque(
     # A stiff tendon gives back eq. (9): k_m k_t / (k_m + k_t) -> k_m.
     stiff = _compliant(calibrated, strain_at_one_norm_force=1e-6)
     rigid = ag.joint_stiffness(calibrated, alpha[:200], 0.0, a1[:200], a2[:200])
-    np.testing.assert_allclose(series_joint_stiffness(stiff, alpha[:200], a1[:200], a2[:200]), rigid, rtol=2e-3, atol=1e-3)
+    np.testing.assert_allclose(
+        series_joint_stiffness(stiff, alpha[:200], a1[:200], a2[:200]), rigid, rtol=2e-3, atol=1e-3
+    )
 
 
 def test_rigid_is_the_default_and_adds_no_states():
     sc = _fig3_high()
-    assert sc.plant.tendon == Tendon() and not Tendon().enabled
+    assert sc.plant.tendon == Tendon()
+    assert not Tendon().enabled
     plan = prepare(sc)
     assert plan.layout.names == ("alpha", "omega")
     assert plan.run.system.tendon_at == -1
@@ -233,7 +236,8 @@ def test_results_converge_to_the_rigid_model_as_the_tendon_stiffens():
         errors.append(np.max(np.abs(res.alpha - rigid.alpha)))
     # Each tenfold stiffer tendon brings alpha about tenfold closer to the rigid model's.
     assert errors[0] > 0.1
-    assert errors[1] < errors[0] / 5 and errors[2] < errors[1] / 5
+    assert errors[1] < errors[0] / 5
+    assert errors[2] < errors[1] / 5
     assert errors[2] < 3e-3
 
 

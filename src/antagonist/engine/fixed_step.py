@@ -164,19 +164,25 @@ def step_through_events_kernel(t, h, t_window, x, command, sc, loads, word):
     y4, y5 = fibre_states_kernel(x, sc)
     for _ in range(_MAX_EVENTS_PER_STEP):
         held_word = word & ~MOTION
-        z0, z1, z2, z3, z4, z5 = rk4_called_kernel(t, remaining, t_window, y0, y1, y2, y3, y4, y5, command, sc, loads, held_word)
+        z0, z1, z2, z3, z4, z5 = rk4_called_kernel(
+            t, remaining, t_window, y0, y1, y2, y3, y4, y5, command, sc, loads, held_word
+        )
         if events_kernel(t_window, z0, z1, sc, loads) == word:
             store_states_kernel(x, z0, z1, z2, z3, z4, z5, sc)
             return word
         lo, hi = 0.0, remaining
         for _ in range(_LOCATE_ITERATIONS):
             mid = 0.5 * (lo + hi)
-            z0, z1, z2, z3, z4, z5 = rk4_called_kernel(t, mid, t_window, y0, y1, y2, y3, y4, y5, command, sc, loads, held_word)
+            z0, z1, z2, z3, z4, z5 = rk4_called_kernel(
+                t, mid, t_window, y0, y1, y2, y3, y4, y5, command, sc, loads, held_word
+            )
             if events_kernel(t_window, z0, z1, sc, loads) == word:
                 lo = mid
             else:
                 hi = mid
-        y0, y1, y2, y3, y4, y5 = rk4_called_kernel(t, hi, t_window, y0, y1, y2, y3, y4, y5, command, sc, loads, held_word)
+        y0, y1, y2, y3, y4, y5 = rk4_called_kernel(
+            t, hi, t_window, y0, y1, y2, y3, y4, y5, command, sc, loads, held_word
+        )
         word = events_kernel(t_window, y0, y1, sc, loads)
         t += hi
         remaining -= hi

@@ -267,7 +267,9 @@ def check_tendon_step(scenario, step: float) -> None:
     from antagonist.model.joint import plausible_angle_range
     from antagonist.model.tendon import fibre_mode_bound
 
-    k, c = fibre_mode_bound(scenario.plant, plausible_angle_range(scenario.plant.joint, scenario.solver.max_penetration))
+    k, c = fibre_mode_bound(
+        scenario.plant, plausible_angle_range(scenario.plant.joint, scenario.solver.max_penetration)
+    )
     stable = rk4_stable_step(k, c, 0.0)
     if step > stable:
         raise ValidationError(

@@ -21,13 +21,7 @@ import numpy as np
 
 from antagonist.engine.drives import DriveKind, drive_kind
 from antagonist.engine.fixed_step import STATE_OUT_OF_BOUNDS, step_grid
-from antagonist.engine.guards import (
-    check_run_size,
-    check_steps,
-    check_tendon_step,
-    out_of_bounds_message,
-    state_bounds,
-)
+from antagonist.engine.guards import check_run_size, check_steps, check_tendon_step, out_of_bounds_message, state_bounds
 from antagonist.engine.system import SystemConstants
 from antagonist.inputs.loads import load_table, total_load_mass
 from antagonist.model.activation_dynamics import activation_states

@@ -138,7 +138,9 @@ def system_rates_kernel(t, t_window, alpha, omega, s1, s2, f1, f2, command, sc, 
     # Joint mechanics (7).
     tau_load = external_torque_kernel(t, t_window, alpha, omega, loads, contacts)
     if sc.tendon_at >= 0:  # compliant tendons: the fibres' lengths are states
-        d_omega, v1, v2 = tendon_acceleration_kernel(alpha, omega, a1, a2, f1, f2, tau_load, sc.plant, sc.tendon, contacts)
+        d_omega, v1, v2 = tendon_acceleration_kernel(
+            alpha, omega, a1, a2, f1, f2, tau_load, sc.plant, sc.tendon, contacts
+        )
         return omega, d_omega, ds1, ds2, -v1, -v2
     return omega, angular_acceleration_kernel(alpha, omega, a1, a2, tau_load, sc.plant, contacts), ds1, ds2, 0.0, 0.0
 

@@ -24,9 +24,9 @@ from antagonist.inputs.loads import LOAD_TYPES, Load
 from antagonist.inputs.schedule import ActivationSchedule
 from antagonist.keypaths import check_tree, flatten_keys, with_changes
 from antagonist.model.activation_dynamics import ActivationDynamics
-from antagonist.model.tendon import Tendon
 from antagonist.model.parameters import PlantParams
 from antagonist.model.presets import PRESETS, preset
+from antagonist.model.tendon import Tendon
 from antagonist.scenario.bundled import resolve_file
 from antagonist.scenario.controller_table import controller_from_table
 from antagonist.scenario.model import EquilibriumActivation, InitialState, OutputOptions, Scenario, SolverOptions
