@@ -142,7 +142,8 @@ def test_series_stiffness_matches_a_finite_difference_of_the_equilibrium_torque(
 
 def test_rigid_is_the_default_and_adds_no_states():
     sc = _fig3_high()
-    assert sc.plant.tendon == Tendon() and not Tendon().enabled
+    assert sc.plant.tendon == Tendon()
+    assert not Tendon().enabled
     plan = prepare(sc)
     assert plan.layout.names == ("alpha", "omega")
     assert plan.run.system.tendon_at == -1
@@ -235,7 +236,8 @@ def test_results_converge_to_the_rigid_model_as_the_tendon_stiffens():
         errors.append(np.max(np.abs(res.alpha - rigid.alpha)))
     # Each tenfold stiffer tendon brings alpha about tenfold closer to the rigid model's.
     assert errors[0] > 0.1
-    assert errors[1] < errors[0] / 5 and errors[2] < errors[1] / 5
+    assert errors[1] < errors[0] / 5
+    assert errors[2] < errors[1] / 5
     assert errors[2] < 3e-3
 
 
