@@ -37,7 +37,7 @@ FIGURES = "figures"
 
 #: Wall time of each kind of step [s], by kind, or by ``"kind:argument"`` where a kind's
 #: steps differ: the mean of two warm ``antagonist reproduce --jobs 1`` runs on a 2-core
-#: machine that other work kept busy (the run took 52 s; 23 s when the machine is idle).
+#: machine that other work kept busy (the run took 52 s; 23 s on a quieter machine).
 #: Only their order matters: the workers take the longest steps first. The reference
 #: check of Fig. 7 runs solve_ivp between every pair of controller samples.
 COSTS = {

@@ -99,9 +99,10 @@ class _Pool:
         pool = feeder = None
         try:
             (self.stage / FIGURES).mkdir()
-            # 'spawn': a fork would copy this process's threads' state (numba's, the feeder's).
-            # The workers start with Ctrl-C ignored (inherited through exec), so that one
-            # pressed while they import prints no traceback of theirs; this process handles it.
+            # 'spawn', not a fork: a fork copies this process's other threads (numba's, the
+            # BLAS library's) mid-state. The workers start with Ctrl-C ignored (inherited
+            # through exec), so that one pressed while they import prints no traceback of
+            # theirs; this process handles it.
             with _sigint_ignored():
                 pool = ProcessPoolExecutor(
                     self.workers,
