@@ -55,8 +55,8 @@ def drive_numbers(drive) -> list[float]:
     """A drive record's numbers in the order :func:`lane_drive` reads them."""
     if isinstance(drive, ScheduleDrive):
         return [float(drive.linear), *drive.table.ravel()]
-    numbers = [*drive.cc, float(drive.window), float(drive.limit), float(drive.history)]
-    return numbers + [*drive.position.ravel(), *drive.stiffness.ravel()]
+    scalars = (float(drive.window), float(drive.limit), float(drive.history))
+    return [*drive.cc, *scalars, *drive.position.ravel(), *drive.stiffness.ravel()]
 
 
 def lane_drive(like, numbers):  # pragma: no cover - replaced by the overload in compiled code
@@ -81,7 +81,12 @@ def _lane_drive(like, numbers):
             position = block_view(numbers, n + 3, like.position.shape)
             stiffness = block_view(numbers, at, like.stiffness.shape)
             return ControllerDrive(
-                lane_record(numbers, 0, 1, like.cc), position, stiffness, int(numbers[n]), numbers[n + 1], int(numbers[n + 2])
+                lane_record(numbers, 0, 1, like.cc),
+                position,
+                stiffness,
+                int(numbers[n]),
+                numbers[n + 1],
+                int(numbers[n + 2]),
             )
 
         return controller
