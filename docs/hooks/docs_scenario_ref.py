@@ -77,6 +77,7 @@ def scenario_reference() -> str:
     from antagonist.model.activation_dynamics import ActivationDynamics
     from antagonist.model.parameters import JointParams, LimitParams, MuscleParams, PlantParams
     from antagonist.model.presets import PRESETS
+    from antagonist.model.tendon import Tendon
     from antagonist.scenario.model import EquilibriumActivation, InitialState, OutputOptions, Scenario, SolverOptions
     from antagonist.scenario.toml import SCHEMA_VERSION
 
@@ -153,6 +154,12 @@ def scenario_reference() -> str:
             "(#paramsactivation_dynamics)); setting a key in both is an error",
             default="off",
         ),
+        hand_row(
+            "params.tendon",
+            "table",
+            "short for `params.overrides.tendon` ([params.tendon](#paramstendon)); setting a key in both is an error",
+            default="rigid",
+        ),
     ]
     check_documented(
         "[params]", names(params), accepted_keys(probe({**minimal, "params": {UNKNOWN: 1}}), f"params.{UNKNOWN}")
@@ -165,6 +172,12 @@ def scenario_reference() -> str:
             probe({**minimal, "params": {"activation_dynamics": {UNKNOWN: 1}}}), f"params.activation_dynamics.{UNKNOWN}"
         ),
     )
+    tendon = field_rows(Tendon, "params.tendon.")
+    check_documented(
+        "[params.tendon]",
+        names(tendon),
+        accepted_keys(probe({**minimal, "params": {"tendon": {UNKNOWN: 1}}}), f"params.tendon.{UNKNOWN}"),
+    )
     out += [
         "## [params]\n",
         table(params),
@@ -173,6 +186,10 @@ def scenario_reference() -> str:
         "The equations and their sources are in "
         "[The model](../model.md#beyond-the-paper-muscle-activation-dynamics).\n",
         table(dynamics),
+        "### [params.tendon]\n",
+        "The tendons in series with both muscles (`Tendon`; rigid by default, as in the paper). "
+        "The equations and their sources are in [The model](../model.md#beyond-the-paper-a-compliant-tendon).\n",
+        table(tendon),
         "### [params.overrides]\n",
         "Plant parameters (`PlantParams` and the records it holds), by key path below "
         "`params.overrides`; the same paths work in `PlantParams.replace` and "
@@ -186,6 +203,7 @@ def scenario_reference() -> str:
         ("The extensor M1 (`MuscleParams`, Table 2)", MuscleParams, "extensor"),
         ("The flexor M2 (`MuscleParams`, Table 2)", MuscleParams, "flexor"),
         ("Activation dynamics (`ActivationDynamics`)", ActivationDynamics, "activation_dynamics"),
+        ("Tendons (`Tendon`)", Tendon, "tendon"),
     ]
     for title, cls, path in groups:
         prefix = "params.overrides." + (f"{path}." if path else "")
