@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from antagonist.engine.results import write_csv_rows
 from antagonist.experiments import paper_figures
 from antagonist.experiments.ambiguities import EFFECTS, ambiguity_effect
 from antagonist.experiments.claims import paper_claims
@@ -95,18 +96,12 @@ def step_cost(step: Step) -> float:
 
 
 def write_columns(path: Path, columns: dict[str, np.ndarray]) -> Path:
-    """Equal-length columns as CSV (12 significant digits), written atomically.
-
-    The bytes of ``np.savetxt(fh, data, delimiter=",", fmt="%.12g")``, formatted in one
-    operation instead of row by row.
-    """
+    """Equal-length columns as CSV (12 significant digits, the bytes of ``np.savetxt``), written atomically."""
     names = list(columns)
     data = np.column_stack([np.asarray(columns[n], dtype=float) for n in names])
-    row = ",".join(["%.12g"] * data.shape[1])
     with atomic_open(path) as fh:
         fh.write(",".join(names) + "\n")
-        if data.size:
-            fh.write(("\n".join([row] * data.shape[0]) + "\n") % tuple(data.ravel().tolist()))
+        write_csv_rows(fh, data)
     return path
 
 
