@@ -94,6 +94,14 @@ def test_open_loop_with_activation_dynamics_lanes(rng):
     assert_lanes_match(plans, lanes, scalar)
 
 
+def test_closed_loop_with_activation_dynamics_lanes(rng):
+    # A controller driving four states; the activations start at the first sample's u(0).
+    changes = [{"duration": 1.0, "controller.stiffness": k} for k in rng.uniform(2.5, 3.5, 33)]
+    plans, lanes, scalar = lanes_and_scalar(variants("fig8-activation", changes))
+    assert np.isnan(plans[0].run.x0[2:]).all()
+    assert_lanes_match(plans, lanes, scalar)
+
+
 def test_fig8_collision_lanes_within_tolerance_up_to_the_collision(rng):
     # The collision with the obstacle (2-4 s) at 2 kHz; the requirement holds up to it, and
     # the lanes are in fact the scalar engine's numbers all the way (bit for bit).

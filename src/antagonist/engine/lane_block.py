@@ -63,7 +63,9 @@ def lane_drive(like, numbers):  # pragma: no cover - replaced by the overload in
     raise NotImplementedError("lane_drive runs in compiled code only")
 
 
-@overload(lane_drive, inline="always")
+# Not inline="always": inlined at numba's IR level into _sample_lanes, the overload made
+# the compiled sample drop system_start_kernel's second activation (a2 stayed NaN).
+@overload(lane_drive)
 def _lane_drive(like, numbers):
     kind = getattr(like, "instance_class", None)
     if kind is ScheduleDrive:
