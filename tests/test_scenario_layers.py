@@ -323,7 +323,10 @@ def test_dict_and_dataclass_key_paths_agree():
     for path in paths:
         assert parse_path(path) == path.split(".")
         value = get_path(plant, path)
-        new = (not value) if isinstance(value, bool) else "first_order" if isinstance(value, str) else value * 0.99
+        if value is None:  # an optional value (e.g. a derived L0): set one
+            new = 0.1
+        else:
+            new = (not value) if isinstance(value, bool) else "first_order" if isinstance(value, str) else value * 0.99
         try:
             expected = plant.replace({path: new})
         except ag.ValidationError as err:

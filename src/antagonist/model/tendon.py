@@ -35,14 +35,15 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 from antagonist._jit import kernel
-from antagonist.model.muscle import (
-    force_length_active_kernel,
-    force_length_active_slope_kernel,
-    force_length_passive_kernel,
-    force_length_passive_slope_kernel,
-    force_velocity_kernel,
-    force_velocity_slope_kernel,
+from antagonist.model.curves.families import (
+    active_force_length,
+    active_force_length_slope,
+    force_velocity,
+    force_velocity_slope,
+    passive_force_length,
+    passive_force_length_slope,
 )
+from antagonist.model.muscle import force_length_passive_kernel, force_length_passive_slope_kernel
 from antagonist.model.states import StateDecl
 from antagonist.validation import Bounds, Validated, param
 
@@ -169,8 +170,8 @@ def fibre_velocity_kernel(delta_f, f_t, a, m, tc):
     Newton's iteration from the root of the tangent at V = 0, kept inside the bracket
     by bisection, stops when a step changes V by less than 1e-13 of it.
     """
-    act = a * force_length_active_kernel(delta_f, m.w_l0)
-    g0 = act + force_length_passive_kernel(delta_f, m.k_p, m.p_l0) - f_t
+    act = a * active_force_length(delta_f, m)
+    g0 = act + passive_force_length(delta_f, m) - f_t
     if g0 == 0.0:
         return 0.0
     beta = tc.damping / m.v_max
@@ -179,16 +180,16 @@ def fibre_velocity_kernel(delta_f, f_t, a, m, tc):
         lo, hi = 0.0, g0 / beta
     else:
         lo, hi = g0 / beta, 0.0
-    v = g0 / (beta - act * force_velocity_slope_kernel(0.0, m.v_max, m.n_n, m.k_v, side))
+    v = g0 / (beta - act * force_velocity_slope(0.0, side, m))
     for _ in range(_ITERATIONS):
-        g = act * force_velocity_kernel(v, m.v_max, m.n_n, m.k_v) - beta * v + g0 - act
+        g = act * force_velocity(v, m) - beta * v + g0 - act
         if g == 0.0:
             return v
         if g > 0.0:
             lo = v
         else:
             hi = v
-        dg = act * force_velocity_slope_kernel(v, m.v_max, m.n_n, m.k_v, side) - beta
+        dg = act * force_velocity_slope(v, side, m) - beta
         step = g / dg
         new = v - step
         if not lo < new < hi:
@@ -209,10 +210,10 @@ def fibre_equilibrium_kernel(delta_mt, a, m, tc):
     unique where k_m + k_t > 0 (the tendon stiffer than the fibre's descending limb).
     """
     hi = delta_mt
-    lo = delta_mt - _stretch_at_force(a + force_length_passive_kernel(delta_mt, m.k_p, m.p_l0), tc)
+    lo = delta_mt - _stretch_at_force(a + passive_force_length(delta_mt, m), tc)
     x = hi
     for _ in range(_ITERATIONS):
-        fibre = a * force_length_active_kernel(x, m.w_l0) + force_length_passive_kernel(x, m.k_p, m.p_l0)
+        fibre = a * active_force_length(x, m) + passive_force_length(x, m)
         h = fibre - tendon_force_kernel(delta_mt - x, tc)
         if h == 0.0:
             return x
@@ -220,7 +221,7 @@ def fibre_equilibrium_kernel(delta_mt, a, m, tc):
             hi = x
         else:
             lo = x
-        dh = a * force_length_active_slope_kernel(x, m.w_l0) + force_length_passive_slope_kernel(x, m.k_p, m.p_l0)
+        dh = a * active_force_length_slope(x, m) + passive_force_length_slope(x, m)
         dh += tendon_stiffness_kernel(delta_mt - x, tc)
         new = x - h / dh if dh > 0.0 else 0.5 * (lo + hi)
         if not lo < new < hi:
@@ -239,8 +240,8 @@ def series_stiffness_kernel(delta_f, stretch, v, a, m, tc):
     velocity V_f, k_t = F_max f_T'(l̃_T) / L_TS the tendon's; at the fibre's equilibrium
     (V_f = 0, F_V = 1) this is the derivative of the unit's equilibrium force.
     """
-    k_m = a * force_length_active_slope_kernel(delta_f, m.w_l0) * force_velocity_kernel(v, m.v_max, m.n_n, m.k_v)
-    k_m += force_length_passive_slope_kernel(delta_f, m.k_p, m.p_l0)
+    k_m = a * active_force_length_slope(delta_f, m) * force_velocity(v, m)
+    k_m += passive_force_length_slope(delta_f, m)
     k_t = tendon_stiffness_kernel(stretch, tc)
     return m.f_max * k_m * k_t / (k_m + k_t)
 
