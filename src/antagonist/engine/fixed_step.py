@@ -28,6 +28,7 @@ from antagonist.engine.system import (
     activation_states_kernel,
     events_kernel,
     fibre_states_kernel,
+    store_states_kernel,
     system_rates_kernel,
     system_start_kernel,
 )
@@ -124,22 +125,6 @@ def rk4_step_kernel(t, h, t_window, x, out, command, sc, loads, contacts):
     f1, f2 = fibre_states_kernel(x, sc)
     y0, y1, y2, y3, y4, y5 = rk4_kernel(t, h, t_window, x[0], x[1], s1, s2, f1, f2, command, sc, loads, contacts)
     store_states_kernel(out, y0, y1, y2, y3, y4, y5, sc)
-
-
-@array_kernel
-def store_states_kernel(x, y0, y1, y2, y3, y4, y5, sc):
-    """Write (α, ω, s1, s2, f1, f2) into the state vector (s1, s2 only with activation
-    dynamics, f1, f2 only with compliant tendons)."""
-    x[0] = y0
-    x[1] = y1
-    i = sc.activation_at
-    if i >= 0:
-        x[i] = y2
-        x[i + 1] = y3
-    j = sc.tendon_at
-    if j >= 0:
-        x[j] = y4
-        x[j + 1] = y5
 
 
 _LOCATE_ITERATIONS = 40  # bisection halvings: a 1 ms step is resolved to ~1e-15 s

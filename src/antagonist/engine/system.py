@@ -58,6 +58,7 @@ __all__ = [
     "SystemConstants",
     "contacts_kernel",
     "events_kernel",
+    "store_states_kernel",
     "system_outputs_kernel",
     "system_rates_kernel",
     "system_rhs_kernel",
@@ -164,6 +165,22 @@ def fibre_states_kernel(x, sc):
 
 
 @array_kernel
+def store_states_kernel(x, y0, y1, y2, y3, y4, y5, sc):
+    """Write (α, ω, s1, s2, f1, f2) (or their rates) into the state vector (s1, s2 only with activation
+    dynamics, f1, f2 only with compliant tendons)."""
+    x[0] = y0
+    x[1] = y1
+    i = sc.activation_at
+    if i >= 0:
+        x[i] = y2
+        x[i + 1] = y3
+    j = sc.tendon_at
+    if j >= 0:
+        x[j] = y4
+        x[j + 1] = y5
+
+
+@array_kernel
 def system_rhs_kernel(t, t_window, x, command, sc, loads, contacts, dx):
     """dx/dt of the whole system at time t, written into ``dx``: :func:`system_rates_kernel`
     laid out as the state vector (the joint's states first, then the activations, then the fibres)."""
@@ -172,16 +189,7 @@ def system_rhs_kernel(t, t_window, x, command, sc, loads, contacts, dx):
     d_alpha, d_omega, ds1, ds2, df1, df2 = system_rates_kernel(
         t, t_window, x[0], x[1], s1, s2, f1, f2, command, sc, loads, contacts
     )
-    dx[0] = d_alpha
-    dx[1] = d_omega
-    i = sc.activation_at
-    if i >= 0:
-        dx[i] = ds1
-        dx[i + 1] = ds2
-    j = sc.tendon_at
-    if j >= 0:
-        dx[j] = df1
-        dx[j + 1] = df2
+    store_states_kernel(dx, d_alpha, d_omega, ds1, ds2, df1, df2, sc)
 
 
 @array_kernel
