@@ -18,11 +18,14 @@ as the plant's linearisation takes the mean viscosity.
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 from dataclasses import dataclass
 
 import numpy as np
 
 from antagonist.control.controller import (
+    DELAY_OPTIONS,
     STATE_COUNT,
     STATE_SIZE,
     ControllerSpec,
@@ -170,10 +173,22 @@ def closed_loop_equilibrium(scenario, *, at: float | None = None) -> ClosedLoopE
     ClosedLoopEquilibrium
         The equilibrium nearest α* among the angles where the plant balances.
     """
-    plan = prepare(resting_scenario(scenario))
+    resting = resting_scenario(scenario)
+    at = scenario.duration if at is None else at
+    # At rest every delayed signal equals its present value, so the delays leave the
+    # equilibrium alone: scenarios that differ only in them (a delay sweep) share one.
+    options = dataclasses.replace(
+        resting.activation.options, **dict.fromkeys(DELAY_OPTIONS, 0.0), k_comp_activations="command"
+    )
+    return _equilibrium(resting.replace(activation=dataclasses.replace(resting.activation, options=options)), at)
+
+
+@functools.lru_cache(maxsize=64)
+def _equilibrium(scenario, at: float) -> ClosedLoopEquilibrium:
+    plan = prepare(scenario)
     spec, pc = plan.scenario.activation, plan.run.system.plant
     cc = spec.constants()
-    alpha_star, k_star = _references(spec, scenario.duration if at is None else at)
+    alpha_star, k_star = _references(spec, at)
 
     def point(alpha):
         error, a_alpha1, a_alpha2 = _motor_neurons(alpha, alpha_star, k_star, cc, pc)

@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from antagonist.analysis.closed_loop import closed_loop_equilibrium, controller_jacobian, resting_scenario
+from antagonist.analysis.dense import eigenvalues
 from antagonist.analysis.linear_system import linearize_system
 from antagonist.engine.prepare import prepare
 
@@ -167,7 +168,7 @@ class DelayedLoop:
         _, _, depth_y, depth_u, depth_a = self.wiring(d, source)
         size = self.n + _MEMORY + 2 * (depth_y + depth_u + depth_a)
         if size <= DENSE_SIZE:
-            return int(np.sum(np.abs(np.linalg.eigvals(self.matrix(d, source))) >= 1.0))
+            return int(np.sum(np.abs(eigenvalues(self.matrix(d, source))) >= 1.0))
         degree = (self.n + _MEMORY + 2) * (1 + max(depth_y, depth_u, depth_a))
         v = np.linspace(-1.0, 1.0, max(4001, 32 * degree + 1))
         theta = np.pi * np.sinh(12.0 * v) / np.sinh(12.0)

@@ -39,6 +39,7 @@ import numpy as np
 
 from antagonist.analysis.closed_loop import ClosedLoopEquilibrium, resting_scenario
 from antagonist.analysis.delay_loop import DelayedLoop
+from antagonist.analysis.dense import eigenvalues
 from antagonist.control.controller import DELAY_OPTIONS, K_COMP_ACTIVATIONS, MAX_DELAY
 from antagonist.errors import ValidationError
 
@@ -96,7 +97,7 @@ def _samples(options) -> dict:
 
 def _analyse(loop: DelayedLoop, d: dict, source: str) -> DelayStability:
     m = loop.matrix(d, source)
-    z = np.linalg.eigvals(m).astype(complex)
+    z = eigenvalues(m).astype(complex)
     z = z[np.lexsort((-z.imag, -np.abs(z)))]
     top = z[0] if z[0].imag >= 0.0 else complex(z[0].real, -z[0].imag)
     rho = float(abs(top))
