@@ -232,7 +232,23 @@ def scenario_reference() -> str:
             row["default"] = "`[0]` (constant activations)"
     star[0]["description"] += '; required with an `"equilibrium"` activation (may also be given at the top level)'
     star[0]["default"] = "omitted"
-    rows = activation + star
+    recorded = [
+        hand_row(
+            "activation.file",
+            "string",
+            "instead of `a1`, `a2` and `times`: a recorded excitation, a CSV file (header line; columns "
+            "`time`, `a1`/`u1`, `a2`/`u2`), relative to the scenario file; each row a knot, interpolated "
+            "linearly unless `interpolation = \"step\"` ([Recorded excitations](../scenarios.md#recorded-excitations))",
+            default="omitted",
+        ),
+        hand_row(
+            "activation.columns",
+            "table",
+            "with `file`: other column names for `time`, `a1`, `a2`, e.g. `{ time = \"t\", a1 = \"triceps\" }`",
+            default="omitted",
+        ),
+    ]
+    rows = activation + star + recorded
     check_documented(
         "[activation]",
         names(rows),

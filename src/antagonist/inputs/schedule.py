@@ -102,9 +102,17 @@ def schedule_piece_kernel(t_window, table, linear):
     constants a_i where ``span`` is 0 (held values, before the first knot, after the last).
     """
     n = table.shape[0]
-    i = 0
-    while i + 1 < n and table[i + 1, 0] <= t_window:
-        i += 1
+    # i: the last knot at or before t_window (0 before the first), by bisection: a
+    # recorded excitation has thousands of knots
+    i, hi = 0, n - 1
+    if table[hi, 0] <= t_window:
+        i = hi
+    while hi - i > 1:
+        mid = (i + hi) // 2
+        if table[mid, 0] <= t_window:
+            i = mid
+        else:
+            hi = mid
     if (not linear) | (i + 1 >= n) | (t_window < table[0, 0]):
         return table[i, 1], 0.0, table[i, 2], 0.0, 0.0, 0.0
     t0, t1 = table[i, 0], table[i + 1, 0]

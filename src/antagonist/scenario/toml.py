@@ -21,6 +21,7 @@ from typing import Any
 
 from antagonist.errors import ValidationError
 from antagonist.inputs.loads import LOAD_TYPES, Load
+from antagonist.inputs.recorded import read_recorded_excitations
 from antagonist.inputs.schedule import ActivationSchedule
 from antagonist.keypaths import check_tree, flatten_keys, with_changes
 from antagonist.model.activation_dynamics import ActivationDynamics
@@ -67,6 +68,10 @@ def read_scenario_file(path: str | Path) -> dict[str, Any]:
     path = Path(path)
     data = read_toml(path, "scenario")
     data.setdefault("name", path.stem)
+    activation = data.get("activation")
+    if isinstance(activation, dict) and isinstance(activation.get("file"), str):
+        # a recorded excitation's file is relative to the scenario file's folder
+        activation["file"] = str(path.parent / Path(activation["file"]).expanduser())
     return data
 
 
@@ -231,7 +236,11 @@ def _activation(table, alpha_star) -> tuple[ActivationSchedule | EquilibriumActi
     if table is None:
         raise ValidationError("activation", "is required: a table with a1 and a2")
     require_table("activation", table)
-    reject_unknown("activation", table, {"a1", "a2", "times", "interpolation", "alpha_star"})
+    if "file" in table:
+        return _recorded(table), table.get("alpha_star", alpha_star)
+    reject_unknown("activation", table, {"a1", "a2", "times", "interpolation", "alpha_star", "file", "columns"})
+    if "columns" in table:
+        raise ValidationError("activation.columns", "applies only with activation.file (a recorded excitation)")
     if "alpha_star" in table:
         alpha_star = table["alpha_star"]
     table = dict(table)
@@ -257,6 +266,17 @@ def _activation(table, alpha_star) -> tuple[ActivationSchedule | EquilibriumActi
             if not isinstance(table[key], list):
                 table[key] = [table[key]] * (len(table["times"]) if isinstance(table["times"], list) else 1)
     return build(ActivationSchedule, table, "activation"), alpha_star
+
+
+def _recorded(table) -> ActivationSchedule:
+    """``[activation] file = "u.csv"``: a recorded time series (:mod:`antagonist.inputs.recorded`)."""
+    reject_unknown("activation", table, {"file", "interpolation", "columns", "alpha_star"})
+    file = table["file"]
+    if not isinstance(file, str) or not file:
+        raise ValidationError("activation.file", f"must be the path of a CSV file, got {file!r}")
+    return read_recorded_excitations(
+        file, interpolation=table.get("interpolation", "linear"), columns=table.get("columns"), key="activation.file"
+    )
 
 
 def _equilibrium(table: dict, solve: list[str], alpha_star) -> EquilibriumActivation:

@@ -34,9 +34,15 @@ K_LABEL = "joint stiffness K [Nm/rad]"
 TIME_LABEL = "time t [s]"
 
 
+#: Most switch times marked by a line; a recorded excitation has a knot per sample and gets none.
+MAX_SWITCH_LINES = 50
+
+
 def _switch_lines(ax, result):
-    for t in result.info.get("switch_times", []):
-        ax.axvline(t, color="0.6", lw=0.6, ls=":", zorder=0)
+    times = result.info.get("switch_times", [])
+    if len(times) <= MAX_SWITCH_LINES:
+        for t in times:
+            ax.axvline(t, color="0.6", lw=0.6, ls=":", zorder=0)
 
 
 def plot_time_series(result, axes=None, *, title: str | None = None):
