@@ -86,7 +86,7 @@ def test_report_has_a_row_for_each_stated_number(output):
 def test_html_report_is_self_contained(output):
     html = (output / "report.html").read_text()
     images = re.findall(r'<img [^>]*src="([^"]+)"', html)
-    assert len(images) == len(expected_files())
+    assert len(images) == len(expected_files()) + len(BEYOND_FIGURES)
     assert all(src.startswith("data:image/png;base64,") for src in images)
     # Each figure links to its SVG and its numbers, beside report.html.
     for name in expected_files():
@@ -131,7 +131,8 @@ def test_markdown_report_keeps_plain_text_plain(output):
 
 
 def test_csv_files_are_byte_identical_across_runs(output, tmp_path, capsys):
-    args = ["reproduce", "--out", str(tmp_path), "--params", "calibrated", "--no-reference-check", "--json"]
+    args = ["reproduce", "--out", str(tmp_path), "--params", "calibrated", "--no-reference-check", "--paper-only"]
+    args.append("--json")
     assert main(args) == 0
     captured = capsys.readouterr()
     progress = captured.err.splitlines()  # progress goes to stderr; stdout is one JSON document
@@ -142,6 +143,49 @@ def test_csv_files_are_byte_identical_across_runs(output, tmp_path, capsys):
     assert second
     for name in second:
         assert (tmp_path / "figures" / name).read_bytes() == (output / "figures" / name).read_bytes(), name
+
+
+BEYOND_FIGURES = ["curve-families-stiffness", "fig3c-beyond", "fig8-delay", "delay-stability"]
+BEYOND_DATA = ["delay-agreement.csv", "delay-tolerance.csv", "delay-stability.nc"]
+
+
+def beyond_table(text: str, heading: str) -> list[list[str]]:
+    """The rows of the first table after ``### heading`` in REPORT.md, as cells."""
+    section = text.split(f"### {heading}\n", 1)[1].split("\n### ", 1)[0]
+    rows = [line for line in section.splitlines() if line.startswith("| ")]
+    return [[c.strip() for c in r.strip("|").split(" | ")] for r in rows[1:]]
+
+
+def test_the_section_beyond_the_paper_has_its_figures_and_numbers(output):
+    text = (output / "REPORT.md").read_text()
+    beyond = text.split("## Beyond the paper\n", 1)[1].split("\n## Run", 1)[0]
+    verdicts = text.split("## Beyond the paper", 1)[0]
+    assert "curve-families" not in verdicts
+    assert "fig3c-beyond" not in verdicts
+    assert text.index("## Ambiguities") < text.index("## Beyond the paper") < text.index("## Run")
+    for name in BEYOND_FIGURES:
+        assert f"(figures/{name}.png)" in beyond, name
+        img = mpimg.imread(output / "figures" / f"{name}.png")
+        assert np.any(np.abs(img[..., :3] - img[0, 0, :3]) > 0.1, axis=-1).mean() > 0.02, name
+    for name in BEYOND_DATA:
+        assert (output / "figures" / name).stat().st_size > 0, name
+    # Predicted critical delays within one controller sample of the simulated onsets (issue: 5 points).
+    rows = beyond_table(beyond, "Reflex delays: predicted against simulated onset of instability")
+    assert len(rows) == 5
+    assert all(abs(int(r[-1])) <= 1 for r in rows), rows
+    agreement = np.genfromtxt(output / "figures" / "delay-agreement.csv", delimiter=",", names=True, dtype=None)
+    assert [f"{x:g} ms" for x in agreement["predicted_critical_ms"]] == [r[2] for r in rows]
+    # Fig. 3c: the rigid run holds alpha* = -0.4 rad (Table 3); compliant tendons let the loads pull it lower.
+    fig3c = np.genfromtxt(output / "figures" / "fig3c-beyond.csv", delimiter=",", names=True)
+    assert fig3c["alpha_rigid"][-1] == pytest.approx(-0.4, abs=1e-4)
+    assert fig3c["alpha_tendon"][-1] < -0.41
+    assert fig3c["alpha_activation"][0] == fig3c["alpha_rigid"][0]
+    # every family's row: the paper's curves have K = 0 without activation, De Groote's passive force gives K > 0
+    families = {r[0]: r for r in beyond_table(beyond, "Muscle curve families")}
+    assert set(families) == {"paper", "gaussian", "millard2012", "degroote2016", "degroote2016_opensim"}
+    assert families["paper"][2] == "0"
+    assert float(families["degroote2016"][2]) > 0
+    assert re.search(r"the two verdicts agree at (\d+) of 294 points", beyond)
 
 
 def test_bad_reproduce_arguments(tmp_path, capsys):

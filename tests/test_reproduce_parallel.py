@@ -28,6 +28,17 @@ from antagonist.experiments.runs import Runs
 TIME_LINE = re.compile(rb"\d+\.\d s on this machine")
 
 
+#: Where the section beyond the paper starts in each report, and where the next one does.
+SECTION_MARKS = {"REPORT.md": (b"## Beyond", b"## Run"), "report.html": (b'<h2 id="beyond', b'<h2 id="run"')}
+
+
+def without_beyond(report: bytes, start: bytes, end: bytes) -> bytes:
+    """The report without its section beyond the paper (and that section's entry in the HTML contents)."""
+    i = report.index(start)
+    report = report[:i] + report[report.index(end, i) :]
+    return re.sub(rb'<li><a href="#beyond-the-paper">.*?</ul></li>', b"", report, flags=re.S)
+
+
 def files(folder: Path) -> dict[str, bytes]:
     return {p.relative_to(folder).as_posix(): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
 
@@ -50,20 +61,23 @@ def complete(path: Path) -> bool:
 
 
 def test_the_files_do_not_depend_on_the_number_of_jobs(reproduction_dir, tmp_path, capsys):
+    """The paper's part (``--paper-only``) with the other number of jobs; the section beyond the
+    paper is more steps of the same pool (its files and progress lines: test_reproduce)."""
     shared_jobs = cli_reproduce.available_cores()  # what the session's run used
     jobs = 1 if shared_jobs > 1 else 2  # the other way: one run serial, one parallel
-    assert main(["reproduce", "--out", str(tmp_path), "--jobs", str(jobs)]) == 0
+    assert main(["reproduce", "--paper-only", "--out", str(tmp_path), "--jobs", str(jobs)]) == 0
     err = capsys.readouterr().err.splitlines()
     here, shared = files(tmp_path), files(reproduction_dir)
-    assert sorted(here) == sorted(shared)
+    assert set(here) < set(shared)
     assert len(here) == 83
     for name in here:
-        if name in ("REPORT.md", "report.html"):
-            assert without_time(here[name]) == without_time(shared[name]), name
+        if name in SECTION_MARKS:
+            paper_part = without_beyond(without_time(shared[name]), *SECTION_MARKS[name])
+            assert without_time(here[name]) == paper_part, name
         else:
             assert here[name] == shared[name], name
     # One progress line per step, in the report's order, whichever process ran it.
-    steps = reproduction_steps(("paper", "calibrated"))
+    steps = reproduction_steps(("paper", "calibrated"), beyond=False)
     assert len(err) == len(steps) + 1
     for i, (line, step) in enumerate(zip(err, steps, strict=False), 1):
         assert line.startswith(f"[{i:2d}/{len(steps)}] {step.label} "), line
@@ -94,8 +108,9 @@ def test_a_failed_step_in_a_worker_stops_the_run_and_keeps_the_steps_before_it(t
 @pytest.mark.skipif(not hasattr(os, "killpg"), reason="sends Ctrl-C to a process group")
 def test_ctrl_c_stops_the_workers_and_leaves_complete_files_only(tmp_path):
     out = tmp_path / "out"
+    command = ["reproduce", "--params", "paper", "--paper-only", "--jobs", "2", "--out", str(out)]
     proc = subprocess.Popen(
-        [sys.executable, "-m", "antagonist", "reproduce", "--params", "paper", "--jobs", "2", "--out", str(out)],
+        [sys.executable, "-m", "antagonist", *command],
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,  # its own group: Ctrl-C goes to it and its workers, as in a terminal
@@ -156,9 +171,13 @@ def test_the_command_line_knows_the_limit_of_jobs():
 
 def test_every_step_has_a_cost_and_the_costly_ones_go_first():
     steps = reproduction_steps(("paper", "calibrated"))
-    assert len(steps) == 30
+    assert len(steps) == 36
     assert {s.kind for s in steps} <= set(COSTS)
     assert all(step_cost(s) > 0 for s in steps)
+    # The delay stability map (294 linearisations and simulated pulse tests) is the longest step.
+    assert max(steps, key=step_cost).label == "beyond: delay stability map"
+    steps = reproduction_steps(("paper", "calibrated"), beyond=False)
+    assert len(steps) == 30
     by_cost = sorted(steps, key=step_cost, reverse=True)
     # Fig. 7 on the reference engine (solve_ivp between controller samples), then the four
     # Fig. 8 (20 s at 2 kHz, the densest figures).

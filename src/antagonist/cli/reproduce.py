@@ -36,7 +36,8 @@ def add_parser(subparsers):
         help="regenerate every figure and table of the paper, with a report",
         description="Regenerate Figs. 2a, 2b, 3a-c, 7a, 7b and 8 (PNG, SVG and the numbers as CSV) and Tables 1 "
         "and 3, set every number and claim of the paper beside ours in REPORT.md and a self-contained "
-        "report.html, and show the effect of each of the paper's ambiguities in a figure. DIR is checked "
+        "report.html, show the effect of each of the paper's ambiguities in a figure, and (unless --paper-only) "
+        "run the experiments beyond the paper into a section of their own. DIR is checked "
         "before the first step. Every file is written atomically (to a temporary name, then renamed): a run "
         "that fails or is interrupted leaves DIR with complete files only (this run's so far beside older "
         "ones) and no temporary file, and removes DIR again if it made DIR and wrote nothing; REPORT.md and "
@@ -61,6 +62,12 @@ def add_parser(subparsers):
         "the longest steps first (default: one per core this process may use); 1 runs every step in this process. "
         "The files and the report are the same whatever N",
     )
+    p.add_argument(
+        "--paper-only",
+        action="store_true",
+        help="only the paper's experiments: skip the section beyond the paper (curve families, activation dynamics "
+        "and tendons in Fig. 3c, reflex delays and their stability map)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress lines (they go to stderr)")
     p.add_argument("--json", action="store_true", help="print the files and verdicts as JSON")
     p.set_defaults(run=command)
@@ -80,6 +87,7 @@ def command(args) -> int:
             progress=None if args.quiet else say,
             check_reference=not args.no_reference_check,
             jobs=args.jobs or available_cores(),
+            beyond=not args.paper_only,
         )
     if args.json:
         print_json(

@@ -33,6 +33,7 @@ __all__ = [
     "flat_fields",
     "limit_excursions",
     "settling_time",
+    "write_columns",
     "write_csv_rows",
 ]
 
@@ -342,6 +343,16 @@ def write_csv_rows(fh, data: np.ndarray) -> None:
     for start in range(0, data.shape[0], CSV_BLOCK_ROWS):
         block = data[start : start + CSV_BLOCK_ROWS]
         fh.write((line * block.shape[0]) % tuple(block.ravel().tolist()))
+
+
+def write_columns(path: Path, columns: dict[str, np.ndarray]) -> Path:
+    """Equal-length columns as CSV (12 significant digits, the bytes of ``np.savetxt``), written atomically."""
+    names = list(columns)
+    data = np.column_stack([np.asarray(columns[n], dtype=float) for n in names])
+    with atomic_open(path) as fh:
+        fh.write(",".join(names) + "\n")
+        write_csv_rows(fh, data)
+    return path
 
 
 def _jsonable(value):

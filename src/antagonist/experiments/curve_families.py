@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from antagonist.experiments.reproduction import write_columns
+from antagonist.engine.results import write_columns
 from antagonist.model.curves import FAMILIES, optimal_fiber_length
 from antagonist.model.joint import joint_stiffness
 from antagonist.model.presets import preset

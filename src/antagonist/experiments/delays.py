@@ -27,6 +27,7 @@ import numpy as np
 from antagonist.analysis.delay_check import simulated_onset
 from antagonist.analysis.delay_stability import delay_margin, delay_stability
 from antagonist.control.controller import Reference
+from antagonist.engine.results import write_columns
 from antagonist.engine.simulate import simulate
 from antagonist.errors import ValidationError
 from antagonist.experiments.runs import closed_loop_scenario
@@ -71,13 +72,6 @@ def _write_rows(path: Path, rows: list[dict]) -> Path:
         writer.writeheader()
         for row in rows:
             writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()})
-    return path
-
-
-def _write_columns(path: Path, columns: dict) -> Path:
-    with atomic_open(path) as fh:
-        fh.write(",".join(columns) + "\n")
-        np.savetxt(fh, np.column_stack(list(columns.values())), delimiter=",", fmt="%.12g")
     return path
 
 
@@ -246,7 +240,7 @@ def fig8_delay(out, *, linear_grid=LINEAR_GRID, simulated_grid=SIMULATED_GRID) -
     columns = {"time": next(iter(runs.values())).time}
     for i, res in enumerate(runs.values()):
         columns[f"alpha_{i}"] = res.alpha
-    files.append(_write_columns(out / "fig8-delay.csv", columns))
+    files.append(write_columns(out / "fig8-delay.csv", columns))
     return {
         "reflex_delay_ms": loop_ms,
         "spectral_radius_k3": at_3.spectral_radius,

@@ -18,7 +18,7 @@ from pathlib import Path
 
 from antagonist.experiments.claims import VERDICTS
 
-__all__ = ["Report", "md_escape", "summary_line", "verdict_counts"]
+__all__ = ["Report", "figure_links", "md_escape", "summary_line", "verdict_counts"]
 
 AGREES = "agrees"
 assert AGREES in VERDICTS
@@ -69,7 +69,8 @@ class Report:
                 for path, caption in block[1]:
                     rel = path.relative_to(base).as_posix()
                     text = md_escape(caption)
-                    out += [f"![{text}]({rel})", "", f"*{text}* ([SVG]({rel[:-4]}.svg), [data]({rel[:-4]}.csv))", ""]
+                    links = ", ".join(f"[{label}]({target})" for label, target in figure_links(path, base))
+                    out += [f"![{text}]({rel})", "", f"*{text}*" + (f" ({links})" if links else ""), ""]
         return "\n".join(out).rstrip() + "\n"
 
     def to_html(self, base: Path) -> str:
@@ -77,6 +78,15 @@ class Report:
         from antagonist.experiments.report_html import render
 
         return render(self, base)
+
+
+def figure_links(path: Path, base: Path) -> list[tuple[str, str]]:
+    """The files beside a figure's PNG that the report links to: ("SVG", rel) and ("data", rel), where they exist."""
+    found = []
+    for label, suffix in (("SVG", ".svg"), ("data", ".csv")):
+        if path.with_suffix(suffix).is_file():
+            found.append((label, path.with_suffix(suffix).relative_to(base).as_posix()))
+    return found
 
 
 def claims_table(claims: list[dict], params) -> tuple[list[str], list[list[str]]]:

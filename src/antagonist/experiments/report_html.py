@@ -24,6 +24,7 @@ from antagonist.experiments.report import (
     Report,
     _md_table,
     claim_reason,
+    figure_links,
     md_escape,
     summary_line,
     verdict_counts,
@@ -201,8 +202,6 @@ def _claims(md: MarkdownIt, claims: list[dict], params) -> str:
 def _figures(md: MarkdownIt, figures: list[tuple[Path, str]], base: Path) -> str:
     out = ['<div class="figure-row">']
     for path, caption in figures:
-        rel = path.relative_to(base).as_posix()
-        stem = rel[:-4]
         data = path.read_bytes()
         size = _png_size(data)
         dims = f' width="{size[0]}" height="{size[1]}"' if size else ""
@@ -210,12 +209,16 @@ def _figures(md: MarkdownIt, figures: list[tuple[Path, str]], base: Path) -> str
         out.append(
             f'<figure id="{html.escape(slug(path.stem))}">'
             f'<img alt="{alt}"{dims} src="data:image/png;base64,{base64.b64encode(data).decode("ascii")}">'
-            f"<figcaption>{md.renderInline(md_escape(caption))} "
-            f'<span class="links">(<a href="{html.escape(stem)}.svg">SVG</a>, '
-            f'<a href="{html.escape(stem)}.csv">CSV</a>)</span></figcaption></figure>'
+            f"<figcaption>{md.renderInline(md_escape(caption))}{_links(path, base)}</figcaption></figure>"
         )
     out.append("</div>")
     return "\n".join(out)
+
+
+def _links(path: Path, base: Path) -> str:
+    found = figure_links(path, base)
+    links = [f'<a href="{html.escape(rel)}">{"CSV" if label == "data" else label}</a>' for label, rel in found]
+    return f' <span class="links">({", ".join(links)})</span>' if links else ""
 
 
 def _png_size(data: bytes) -> tuple[int, int] | None:

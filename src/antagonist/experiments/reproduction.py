@@ -4,8 +4,9 @@
 the requested parameter sets, writes each figure as PNG and SVG with the numbers behind
 it as CSV, evaluates every number and qualitative claim the paper states against our
 results (each verdict computed, with a one-line reason), shows the effect of each of the
-paper's ambiguities and misprints (MODEL.md 5) in a figure of its own, and writes
-``REPORT.md`` and a self-contained ``report.html``. Everything is deterministic: two runs
+paper's ambiguities and misprints (MODEL.md 5) in a figure of its own, and runs the
+experiments beyond the paper (:mod:`~antagonist.experiments.beyond`) into a section of
+their own, and writes ``REPORT.md`` and a self-contained ``report.html``. Everything is deterministic: two runs
 write byte-identical files (but for the run's time in the reports), whatever the number
 of processes running the steps.
 
@@ -53,7 +54,7 @@ class ReproductionResult:
     wall_time: float
 
 
-def _write_report(out: Path, run: Runs, claims, paper_figs, ambiguity_figs, wall, engine_check) -> list[Path]:
+def _write_report(out: Path, run: Runs, claims, paper_figs, ambiguity_figs, sections, wall, engine_check) -> list[Path]:
     rep = Report(f"Reproduction of the paper with antagonist {__version__}")
     rep.text(
         "Paper: *Physiologically based control laws featuring antagonistic muscle co-activation for stable "
@@ -80,6 +81,8 @@ def _write_report(out: Path, run: Runs, claims, paper_figs, ambiguity_figs, wall
         if stem is not None:
             caption, path = by_stem[stem]
             rep.figure(path, caption)
+    if sections:
+        _beyond_the_paper(rep, out, sections)
     rep.heading("Run")
     rep.text(f"{wall:.1f} s on this machine; antagonist {__version__}.")
     md = out / "REPORT.md"
@@ -87,6 +90,21 @@ def _write_report(out: Path, run: Runs, claims, paper_figs, ambiguity_figs, wall
     for path, text in ((md, rep.to_markdown(out)), (html_path, rep.to_html(out))):
         write_text(path, text)
     return [md, html_path]
+
+
+def _beyond_the_paper(rep: Report, out: Path, sections) -> None:
+    rep.heading("Beyond the paper")
+    rep.text(
+        "Physiology the paper idealises away, measured with the same tool; the paper has no numbers for these, so "
+        "nothing here is a verdict. The models and their sources are in docs/model.md and docs/controller.md."
+    )
+    for section in sections:
+        rep.heading(section.title, 3)
+        rep.text(section.text)
+        if section.figures:
+            rep.figures([(out / path, caption) for path, caption in section.figures])
+        for header, rows in section.tables:
+            rep.table(header, rows)
 
 
 def _experiments(paper_figs: list[tuple[Path, str]]) -> list[tuple[str, list[tuple[Path, str]]]]:
@@ -117,6 +135,7 @@ def reproduce(
     progress: Callable[[str], None] | None = print,
     check_reference: bool = True,
     jobs: int = 1,
+    beyond: bool = True,
 ) -> ReproductionResult:
     """Regenerate every figure and table of the paper into ``out`` and write the report.
 
@@ -150,21 +169,22 @@ def reproduce(
     check_jobs(jobs)
     started = _time.perf_counter()
     with output_folder(out, "--out") as folder, output_folder(folder / FIGURES, "--out"):
-        return _reproduce(folder, choices[params], progress, check_reference, jobs, started)
+        return _reproduce(folder, choices[params], progress, check_reference, jobs, beyond, started)
 
 
-def _reproduce(out: Path, params, progress, check_reference: bool, jobs: int, started: float) -> ReproductionResult:
+def _reproduce(out: Path, params, progress, check_reference, jobs, beyond, started) -> ReproductionResult:
     run = Runs(params)
     say = progress or (lambda _line: None)
-    steps = reproduction_steps(run.params, check_reference)
+    steps = reproduction_steps(run.params, check_reference, beyond)
     outputs = run_steps(steps, out, run, jobs, say)
     files = [out / rel for o in outputs for rel in o.files]
     paper_figs = [(out / o.figure[0], o.figure[1]) for o in outputs if o.figure]
     ambiguity = [o.ambiguity for o in outputs if o.ambiguity]
     claims = [row for o in outputs if o.claims is not None for row in o.claims]
     gaps = [o.engine for o in outputs if o.engine is not None]
+    sections = [o.section for o in outputs if o.section is not None]
     engine_note = reference_engine_sentence(gaps) if gaps else ""
     wall = _time.perf_counter() - started
-    files += _write_report(out, run, claims, paper_figs, ambiguity, wall, engine_note)
+    files += _write_report(out, run, claims, paper_figs, ambiguity, sections, wall, engine_note)
     say(f"wrote {len(files)} files to {out} in {_time.perf_counter() - started:.1f} s")
     return ReproductionResult(out=out, files=files, claims=claims, wall_time=_time.perf_counter() - started)

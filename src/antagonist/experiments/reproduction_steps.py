@@ -19,15 +19,13 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
-
-from antagonist.engine.results import write_csv_rows
+from antagonist.engine.results import write_columns
 from antagonist.experiments import paper_figures
 from antagonist.experiments.ambiguities import EFFECTS, ambiguity_effect
+from antagonist.experiments.beyond import SECTIONS, Section, beyond_section
 from antagonist.experiments.claims import paper_claims
 from antagonist.experiments.runs import FIG3_CASES, REFERENCE_CHECKS, SHIPPED_GAINS, Runs, reference_engine_gap
 from antagonist.model.presets import preset
-from antagonist.outputs import atomic_open
 from antagonist.viz.ambiguity_figures import AMBIGUITY_FIGURES
 from antagonist.viz.plotting import save_figure
 
@@ -56,6 +54,10 @@ COSTS = {
     "ambiguity:ambiguity-algebraic-loop": 0.7,
     "reference": 6.6,
     "reference:Fig. 3c": 0.9,
+    "beyond": 2.0,
+    "beyond:delay-map": 34.0,
+    "beyond:delay-agreement": 5.8,
+    "beyond:delay-tolerance": 4.9,
 }
 
 
@@ -79,7 +81,7 @@ class StepOutput:
     ``files``: the files written, relative to the base folder, in the order written.
     ``figure``: a paper figure's PNG (relative) and caption. ``ambiguity``: an ambiguity
     figure's stem and caption. ``claims``: the verdict rows. ``engine``: a clause of the
-    engines' sentence. ``seconds``: the step's wall time.
+    engines' sentence. ``section``: a subsection beyond the paper. ``seconds``: the step's wall time.
     """
 
     files: list[Path] = field(default_factory=list)
@@ -87,6 +89,7 @@ class StepOutput:
     ambiguity: tuple[str, str] | None = None
     claims: list[dict] | None = None
     engine: str | None = None
+    section: Section | None = None
     seconds: float = 0.0
 
 
@@ -95,18 +98,9 @@ def step_cost(step: Step) -> float:
     return COSTS.get(f"{step.kind}:{step.args[0]}" if step.args else step.kind, COSTS[step.kind])
 
 
-def write_columns(path: Path, columns: dict[str, np.ndarray]) -> Path:
-    """Equal-length columns as CSV (12 significant digits, the bytes of ``np.savetxt``), written atomically."""
-    names = list(columns)
-    data = np.column_stack([np.asarray(columns[n], dtype=float) for n in names])
-    with atomic_open(path) as fh:
-        fh.write(",".join(names) + "\n")
-        write_csv_rows(fh, data)
-    return path
-
-
-def reproduction_steps(params: tuple[str, ...], check_reference: bool = True) -> list[Step]:
-    """The steps, in the report's order: each parameter set's figures, the claims, the ambiguities, the engines."""
+def reproduction_steps(params: tuple[str, ...], check_reference: bool = True, beyond: bool = True) -> list[Step]:
+    """The steps, in the report's order: each parameter set's figures, the claims, the ambiguities, the engines,
+    and (with ``beyond``) the sections beyond the paper."""
     steps = []
     for p in params:
         steps += [Step(f"Fig. 2a ({p})", "fig2a", (p,)), Step(f"Fig. 2b ({p})", "fig2b", (p,))]
@@ -117,6 +111,8 @@ def reproduction_steps(params: tuple[str, ...], check_reference: bool = True) ->
     steps += [Step(f"ambiguity {stem.removeprefix('ambiguity-')}", "ambiguity", (stem,)) for stem in EFFECTS]
     if check_reference:
         steps += [Step(f"reference engine check ({label})", "reference", (label,)) for label in REFERENCE_CHECKS]
+    if beyond:
+        steps += [Step(label, "beyond", (name,)) for name, (label, _) in SECTIONS.items()]
     return steps
 
 
@@ -190,6 +186,11 @@ def _reference(runs: Runs, base: Path, label: str) -> StepOutput:
     return StepOutput(engine=reference_engine_gap(label))
 
 
+def _beyond(runs: Runs, base: Path, name: str) -> StepOutput:
+    section = beyond_section(name, base, base / FIGURES)
+    return StepOutput(files=section.files, section=section)
+
+
 _KINDS = {
     "fig2a": _fig2a,
     "fig2b": _fig2b,
@@ -200,4 +201,5 @@ _KINDS = {
     "claims": _claims,
     "ambiguity": _ambiguity,
     "reference": _reference,
+    "beyond": _beyond,
 }
