@@ -34,6 +34,7 @@ if TYPE_CHECKING:  # what type checkers and the API docs see; at run time __geta
     from antagonist.engine.simulate import simulate
     from antagonist.errors import AntagonistError, SimulationError, ValidationError
     from antagonist.inputs.loads import LoadMass, Obstacle, SineTorque, TipForce, TorquePulses, TorqueStep
+    from antagonist.inputs.recorded import read_recorded_excitations
     from antagonist.inputs.schedule import ActivationSchedule
     from antagonist.model.activation_dynamics import ActivationDynamics
     from antagonist.model.constants import MuscleConstants, PlantConstants
@@ -64,6 +65,7 @@ if TYPE_CHECKING:  # what type checkers and the API docs see; at run time __geta
     )
     from antagonist.model.parameters import JointParams, LimitParams, MuscleParams, PlantParams, replace_path
     from antagonist.model.presets import PRESETS, preset
+    from antagonist.model.tendon import Tendon
     from antagonist.scenario.bundled import bundled_scenario, bundled_scenarios
     from antagonist.scenario.model import EquilibriumActivation, InitialState, OutputOptions, Scenario, SolverOptions
     from antagonist.scenario.resolve import resolve_scenario
@@ -80,6 +82,7 @@ _HOMES = {
     "antagonist.engine.simulate": ("simulate",),
     "antagonist.errors": ("AntagonistError", "SimulationError", "ValidationError"),
     "antagonist.inputs.loads": ("LoadMass", "Obstacle", "SineTorque", "TipForce", "TorquePulses", "TorqueStep"),
+    "antagonist.inputs.recorded": ("read_recorded_excitations",),
     "antagonist.inputs.schedule": ("ActivationSchedule",),
     "antagonist.model.activation_dynamics": ("ActivationDynamics",),
     "antagonist.model.constants": ("MuscleConstants", "PlantConstants"),
@@ -110,6 +113,7 @@ _HOMES = {
     ),
     "antagonist.model.parameters": ("JointParams", "LimitParams", "MuscleParams", "PlantParams", "replace_path"),
     "antagonist.model.presets": ("PRESETS", "preset"),
+    "antagonist.model.tendon": ("Tendon",),
     "antagonist.scenario.bundled": ("bundled_scenario", "bundled_scenarios"),
     "antagonist.scenario.model": (
         "EquilibriumActivation",
@@ -176,6 +180,7 @@ __all__ = [
     "StatePortrait",
     "StiffnessRange",
     "SystemLinearization",
+    "Tendon",
     "TipForce",
     "TorquePulses",
     "TorqueStep",
@@ -205,6 +210,7 @@ __all__ = [
     "phase_portrait_states",
     "potential_energy",
     "preset",
+    "read_recorded_excitations",
     "read_scenario",
     "replace_path",
     "resolve_scenario",
