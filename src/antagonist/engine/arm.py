@@ -1,0 +1,146 @@
+"""Simulate the two-joint arm: held activations and joint torques, two integrators.
+
+A first engine for the arm (issue 15): the activations of the six muscles and the
+external joint torques are held constant over the run; the state is (q1, q2, q̇1, q̇2).
+Both integrators call the same compiled right-hand side
+(:func:`~antagonist.model.arm.kernels.forward_dynamics_kernel`):
+
+* ``method="rk4"``: classical fixed-step RK4 in one compiled loop (step ``dt``);
+* ``method="DOP853"`` (or any of ``solve_ivp``'s): scipy's adaptive integrator with the
+  given tolerances, the reference.
+
+The stops switch (MODEL.md 1), so a run that reaches them is accurate to the step only.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from antagonist._jit import loop_kernel
+from antagonist.errors import SimulationError, ValidationError
+from antagonist.model.arm.kernels import forward_dynamics_kernel
+from antagonist.model.arm.parameters import ArmParams
+from antagonist.validation import Bounds, check_activation, check_array, check_number
+
+__all__ = ["ArmRun", "arm_rates", "simulate_arm"]
+
+
+@loop_kernel
+def arm_rates(x, act, tau, ac, out):
+    """Write dx/dt of x = (q1, q2, q̇1, q̇2) into ``out``."""
+    out[0] = x[2]
+    out[1] = x[3]
+    out[2], out[3] = forward_dynamics_kernel(x[0], x[1], x[2], x[3], act, tau[0], tau[1], ac)
+
+
+@loop_kernel
+def _run_rk4(x0, act, tau, dt, n_steps, record_every, ac, out):
+    x = x0.copy()
+    k1, k2, k3, k4, y = np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4)
+    out[0] = x
+    row = 1
+    for n in range(1, n_steps + 1):
+        arm_rates(x, act, tau, ac, k1)
+        for i in range(4):
+            y[i] = x[i] + 0.5 * dt * k1[i]
+        arm_rates(y, act, tau, ac, k2)
+        for i in range(4):
+            y[i] = x[i] + 0.5 * dt * k2[i]
+        arm_rates(y, act, tau, ac, k3)
+        for i in range(4):
+            y[i] = x[i] + dt * k3[i]
+        arm_rates(y, act, tau, ac, k4)
+        for i in range(4):
+            x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        if n % record_every == 0:
+            out[row] = x
+            row += 1
+
+
+@dataclass(frozen=True)
+class ArmRun:
+    """A run of the arm: ``t`` (n,) [s], ``q`` (n, 2) [rad], ``qdot`` (n, 2) [rad/s]."""
+
+    t: np.ndarray
+    q: np.ndarray
+    qdot: np.ndarray
+    method: str
+
+    units: ClassVar[dict[str, str]] = {"t": "s", "q": "rad", "qdot": "rad/s"}
+
+
+def simulate_arm(
+    arm: ArmParams,
+    q0,
+    qdot0=(0.0, 0.0),
+    activations=0.0,
+    duration: float = 1.0,
+    *,
+    load_torque=(0.0, 0.0),
+    method: str = "rk4",
+    dt: float = 1e-4,
+    record_dt: float | None = None,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+) -> ArmRun:
+    """Integrate the arm from (q0, q̇0) for ``duration`` [s] with held activations and joint torques.
+
+    Parameters
+    ----------
+    arm : ArmParams
+    q0, qdot0 : sequence of 2 floats
+        Initial angles [rad] (shoulder, elbow) and angular velocities [rad/s].
+    activations : float or sequence of 6 floats
+        Held activations in [0, 1] (MUSCLE_NAMES order).
+    duration : float
+        Length of the run [s].
+    load_torque : sequence of 2 floats
+        Held external joint torques [Nm], positive in flexion.
+    method : str
+        ``"rk4"`` (compiled, fixed step ``dt`` [s]) or a ``solve_ivp`` method (``"DOP853"``).
+    record_dt : float, optional
+        Spacing of the recorded samples [s]; a multiple of ``dt`` for RK4. Default: ``dt``
+        for RK4, 1 ms for ``solve_ivp``.
+    rtol, atol : float
+        Tolerances of ``solve_ivp``.
+    """
+    if not isinstance(arm, ArmParams):
+        raise TypeError(f"arm must be an ArmParams, got {arm!r}")
+    x0 = np.concatenate([check_array("q0", q0, Bounds(), "rad"), check_array("qdot0", qdot0, Bounds(), "rad/s")])
+    if x0.shape != (4,):
+        raise ValidationError("q0", "q0 and qdot0 must have 2 components each (shoulder, elbow)")
+    act = np.ascontiguousarray(np.broadcast_to(check_activation("activations", activations), (6,)), dtype=float)
+    tau = np.ascontiguousarray(np.broadcast_to(check_array("load_torque", load_torque, Bounds(), "Nm"), (2,)))
+    duration = check_number("duration", duration, Bounds(gt=0.0), "s")
+    ac = arm.constants()
+    if method == "rk4":
+        dt = check_number("dt", dt, Bounds(gt=0.0), "s")
+        n_steps = max(1, round(duration / dt))
+        dt = duration / n_steps
+        every = (
+            1 if record_dt is None else max(1, round(check_number("record_dt", record_dt, Bounds(gt=0.0), "s") / dt))
+        )
+        out = np.empty((n_steps // every + 1, 4))
+        _run_rk4(x0, act, tau, dt, n_steps, every, ac, out)
+        t = np.arange(out.shape[0]) * (every * dt)
+        return ArmRun(t, out[:, :2].copy(), out[:, 2:].copy(), "rk4")
+    from scipy.integrate import solve_ivp
+
+    record = 1e-3 if record_dt is None else check_number("record_dt", record_dt, Bounds(gt=0.0), "s")
+    n = max(1, math.floor(duration / record + 1e-9))
+    t_eval = np.append(np.arange(n + 1) * record, duration) if n * record < duration * (1 - 1e-12) else None
+    t_eval = np.arange(n + 1) * (duration / n) if t_eval is None else t_eval
+    rates = np.empty(4)
+
+    def rhs(_t, x):
+        arm_rates(np.ascontiguousarray(x), act, tau, ac, rates)
+        return rates.copy()
+
+    sol = solve_ivp(rhs, (0.0, duration), x0, method=method, t_eval=t_eval, rtol=rtol, atol=atol)
+    if not sol.success:
+        raise SimulationError(f"the arm run with {method} failed: {sol.message}")
+    return ArmRun(sol.t, sol.y[:2].T.copy(), sol.y[2:].T.copy(), method)
