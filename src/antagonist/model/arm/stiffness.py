@@ -45,9 +45,10 @@ def joint_stiffness_kernel(q1, q2, w1, w2, act, ac):
         r1, r2 = moment_arm_kernel(0, i, q1, ac), moment_arm_kernel(1, i, q2, ac)
         d1, d2 = moment_arm_slope_kernel(0, i, q1, ac), moment_arm_slope_kernel(1, i, q2, ac)
         v1, v2 = kv * d1 * w1, kv * d2 * w2  # ∂F_i/∂V_i · ∂V_i/∂q_k
+        cross = r1 * kl * r2  # once, so that K_q at rest is symmetric to the last bit
         k11 += r1 * kl * r1 - r1 * v1 - d1 * f
-        k12 += r1 * kl * r2 - r1 * v2
-        k21 += r2 * kl * r1 - r2 * v1
+        k12 += cross - r1 * v2
+        k21 += cross - r2 * v1
         k22 += r2 * kl * r2 - r2 * v2 - d2 * f
     return k11, k12, k21, k22
 
