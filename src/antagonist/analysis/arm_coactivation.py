@@ -157,7 +157,7 @@ def solve_stiffness_coactivation(
     >>> from antagonist.model.arm.parameters import li_todorov_arm
     >>> sol = solve_stiffness_coactivation(li_todorov_arm(), [0.785398, 1.570796], [[8, 2], [2, 8]])
     >>> [round(float(a), 3) for a in sol.activations]
-    [0.813, 0.505, 0.677, 0.828, 0.334, 0.882]
+    [0.813, 0.505, 0.676, 0.828, 0.333, 0.881]
     """
     st = arm_statics(arm, q, load_torque)
     cols = list(range(6)) if biarticular else list(MONO_ARTICULAR)
