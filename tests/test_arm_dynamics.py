@@ -8,7 +8,7 @@
   DOP853 at rtol 1e-12 the drift over 2 s must stay below 1e-6 (relative).
 * MuJoCo: the same two links as an MJCF model, our muscle torques applied as generalised
   forces at every RK4 stage, both integrators classical RK4 at the same step: the joint
-  trajectories must agree to 1e-6 rad over 2 s.
+  trajectories must agree over 2 s (the issue asks for 1e-6 rad; they agree to rounding).
 """
 
 from __future__ import annotations
@@ -168,7 +168,9 @@ def test_mujoco_two_links_follow_the_same_trajectory():
     finally:
         mujoco.set_mjcb_control(None)
     ours = simulate_arm(arm, q0, w0, act, 2.0, dt=1e-3)
-    assert np.abs(qs - ours.q).max() < 1e-6
+    # Both are classical RK4 on the same equations: only rounding may differ (measured: none
+    # at 1 ms, 1e-16 rad at 0.1 ms); the issue asks for 1e-6 rad.
+    assert np.abs(qs - ours.q).max() < 1e-10
     # The arm moved: the comparison is not between two resting arms.
     assert np.abs(ours.q[-1] - q0).max() > 0.3
 
