@@ -25,10 +25,18 @@ from antagonist._version import __version__
 
 TYPE_CHECKING = False  # typing.TYPE_CHECKING without importing typing (a tenth of --help's time)
 if TYPE_CHECKING:  # what type checkers and the API docs see; at run time __getattr__ imports them
+    from antagonist.analysis.arm_coactivation import (
+        CoactivationSolution,
+        InfeasibleCoactivation,
+        ReachableEllipses,
+        reachable_ellipses,
+        solve_stiffness_coactivation,
+    )
     from antagonist.analysis.calibration import METRICS, CalibrationResult, calibrate, max_stiffness, max_viscosity
     from antagonist.analysis.linear_system import SystemLinearization, linearize_system
     from antagonist.analysis.phase import StatePortrait, phase_portrait_states
     from antagonist.analysis.stability import Linearization, linearize
+    from antagonist.engine.arm import ArmRun, simulate_arm
     from antagonist.engine.batch import BatchResult, simulate_batch
     from antagonist.engine.results import RunSummary, SimulationResult
     from antagonist.engine.simulate import simulate
@@ -36,6 +44,34 @@ if TYPE_CHECKING:  # what type checkers and the API docs see; at run time __geta
     from antagonist.inputs.loads import LoadMass, Obstacle, SineTorque, TipForce, TorquePulses, TorqueStep
     from antagonist.inputs.schedule import ActivationSchedule
     from antagonist.model.activation_dynamics import ActivationDynamics
+    from antagonist.model.arm.api import (
+        arm_acceleration,
+        arm_coriolis,
+        arm_endpoint_stiffness,
+        arm_endpoint_viscosity,
+        arm_energy,
+        arm_gravity,
+        arm_hand_position,
+        arm_jacobian,
+        arm_joint_stiffness,
+        arm_joint_viscosity,
+        arm_mass_matrix,
+        arm_moment_arms,
+        arm_muscle_forces,
+        arm_muscle_lengths,
+        arm_muscle_torques,
+        arm_shortening_velocities,
+    )
+    from antagonist.model.arm.parameters import (
+        MUSCLE_NAMES,
+        ArmLimits,
+        ArmParams,
+        ArmSegments,
+        MomentArms,
+        arm_muscle,
+        li_todorov_arm,
+    )
+    from antagonist.model.arm.stiffness import StiffnessEllipse, stiffness_ellipse
     from antagonist.model.constants import MuscleConstants, PlantConstants
     from antagonist.model.equilibrium import (
         Equilibrium,
@@ -71,10 +107,18 @@ if TYPE_CHECKING:  # what type checkers and the API docs see; at run time __geta
 
 #: The module each public name comes from, imported when the name is first used.
 _HOMES = {
+    "antagonist.analysis.arm_coactivation": (
+        "CoactivationSolution",
+        "InfeasibleCoactivation",
+        "ReachableEllipses",
+        "reachable_ellipses",
+        "solve_stiffness_coactivation",
+    ),
     "antagonist.analysis.calibration": ("METRICS", "CalibrationResult", "calibrate", "max_stiffness", "max_viscosity"),
     "antagonist.analysis.linear_system": ("SystemLinearization", "linearize_system"),
     "antagonist.analysis.phase": ("StatePortrait", "phase_portrait_states"),
     "antagonist.analysis.stability": ("Linearization", "linearize"),
+    "antagonist.engine.arm": ("ArmRun", "simulate_arm"),
     "antagonist.engine.batch": ("BatchResult", "simulate_batch"),
     "antagonist.engine.results": ("RunSummary", "SimulationResult"),
     "antagonist.engine.simulate": ("simulate",),
@@ -82,6 +126,34 @@ _HOMES = {
     "antagonist.inputs.loads": ("LoadMass", "Obstacle", "SineTorque", "TipForce", "TorquePulses", "TorqueStep"),
     "antagonist.inputs.schedule": ("ActivationSchedule",),
     "antagonist.model.activation_dynamics": ("ActivationDynamics",),
+    "antagonist.model.arm.api": (
+        "arm_acceleration",
+        "arm_coriolis",
+        "arm_endpoint_stiffness",
+        "arm_endpoint_viscosity",
+        "arm_energy",
+        "arm_gravity",
+        "arm_hand_position",
+        "arm_jacobian",
+        "arm_joint_stiffness",
+        "arm_joint_viscosity",
+        "arm_mass_matrix",
+        "arm_moment_arms",
+        "arm_muscle_forces",
+        "arm_muscle_lengths",
+        "arm_muscle_torques",
+        "arm_shortening_velocities",
+    ),
+    "antagonist.model.arm.parameters": (
+        "MUSCLE_NAMES",
+        "ArmLimits",
+        "ArmParams",
+        "ArmSegments",
+        "MomentArms",
+        "arm_muscle",
+        "li_todorov_arm",
+    ),
+    "antagonist.model.arm.stiffness": ("StiffnessEllipse", "stiffness_ellipse"),
     "antagonist.model.constants": ("MuscleConstants", "PlantConstants"),
     "antagonist.model.equilibrium": (
         "Equilibrium",
@@ -148,25 +220,34 @@ _SUBMODULES = frozenset(
 
 __all__ = [
     "METRICS",
+    "MUSCLE_NAMES",
     "PRESETS",
     "ActivationDynamics",
     "ActivationSchedule",
     "AntagonistError",
+    "ArmLimits",
+    "ArmParams",
+    "ArmRun",
+    "ArmSegments",
     "BatchResult",
     "CalibrationResult",
+    "CoactivationSolution",
     "Equilibrium",
     "EquilibriumActivation",
+    "InfeasibleCoactivation",
     "InitialState",
     "JointParams",
     "LimitParams",
     "Linearization",
     "LoadMass",
+    "MomentArms",
     "MuscleConstants",
     "MuscleParams",
     "Obstacle",
     "OutputOptions",
     "PlantConstants",
     "PlantParams",
+    "ReachableEllipses",
     "RunSummary",
     "Scenario",
     "SimulationError",
@@ -174,6 +255,7 @@ __all__ = [
     "SineTorque",
     "SolverOptions",
     "StatePortrait",
+    "StiffnessEllipse",
     "StiffnessRange",
     "SystemLinearization",
     "TipForce",
@@ -182,6 +264,23 @@ __all__ = [
     "ValidationError",
     "__version__",
     "angular_acceleration",
+    "arm_acceleration",
+    "arm_coriolis",
+    "arm_endpoint_stiffness",
+    "arm_endpoint_viscosity",
+    "arm_energy",
+    "arm_gravity",
+    "arm_hand_position",
+    "arm_jacobian",
+    "arm_joint_stiffness",
+    "arm_joint_viscosity",
+    "arm_mass_matrix",
+    "arm_moment_arms",
+    "arm_muscle",
+    "arm_muscle_forces",
+    "arm_muscle_lengths",
+    "arm_muscle_torques",
+    "arm_shortening_velocities",
     "bundled_scenario",
     "bundled_scenarios",
     "calibrate",
@@ -194,6 +293,7 @@ __all__ = [
     "gravity_torque",
     "joint_stiffness",
     "joint_viscosity",
+    "li_todorov_arm",
     "limit_torque",
     "linearize",
     "linearize_system",
@@ -205,13 +305,17 @@ __all__ = [
     "phase_portrait_states",
     "potential_energy",
     "preset",
+    "reachable_ellipses",
     "read_scenario",
     "replace_path",
     "resolve_scenario",
     "simulate",
+    "simulate_arm",
     "simulate_batch",
     "solve_coactivation",
     "solve_equilibrium",
+    "solve_stiffness_coactivation",
+    "stiffness_ellipse",
     "stiffness_range",
 ]
 
