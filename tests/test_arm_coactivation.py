@@ -7,17 +7,19 @@ import math
 import numpy as np
 import pytest
 
+from antagonist.analysis import arm_coactivation as ac
 from antagonist.analysis.arm_coactivation import (
     InfeasibleCoactivation,
     arm_statics,
     reachable_ellipses,
     solve_stiffness_coactivation,
 )
+from antagonist.analysis.arm_workspace import workspace_stiffness
 from antagonist.errors import ValidationError
 from antagonist.model.arm import api
 from antagonist.model.arm.parameters import ArmSegments, MomentArms, li_todorov_arm
 from antagonist.model.arm.stiffness import stiffness_ellipse
-from antagonist.viz.arm_figures import draw_reachable_ellipses
+from antagonist.viz.arm_figures import draw_reachable_ellipses, draw_workspace_ellipses
 from antagonist.viz.canvas import save_figure
 
 REFERENCE = [math.pi / 4, math.pi / 2]
@@ -128,4 +130,50 @@ def test_figure_is_written(tmp_path):
     b = reachable_ellipses(arm, REFERENCE, biarticular=False, samples=300, **grid)
     (path,) = save_figure(draw_reachable_ellipses(a, b), tmp_path / "reachable")
     assert path.suffix == ".png"
+    assert path.stat().st_size > 10_000
+
+
+def test_newton_and_the_faces_of_the_box_give_the_same_optimum():
+    # Two independent solutions of the same bounded least-distance problems: Newton's method
+    # on the optimality conditions, and the best of the 729 faces' candidates.
+    arm = VERTICAL
+    rng = np.random.default_rng(3)
+    agree = 0
+    for _ in range(40):
+        q = [rng.uniform(0.2, 2.2), rng.uniform(0.4, 2.6)]
+        st = arm_statics(arm, q, rng.uniform(-3.0, 3.0, 2))
+        k = np.array([rng.uniform(1.0, 10.0), rng.uniform(0.0, 2.0), rng.uniform(1.0, 10.0)])
+        a_mat = np.vstack([st.torque, ac._entries(st.joint).T])
+        b = np.concatenate([st.needed - st.torque0, k - ac._entries(st.joint0)])
+        center = np.full(6, rng.uniform(0.0, 1.0))
+        for args in ((a_mat, b, 1e-9, np.zeros(6)), (st.torque, st.needed - st.torque0, 1e-9, center)):
+            newton, faces = ac._newton(*args), ac._faces(*args)
+            if newton is not None:
+                assert faces is not None
+                np.testing.assert_allclose(newton, faces, atol=1e-12)
+                agree += 1
+    assert agree > 40
+
+
+def test_holding_activations_across_the_workspace(tmp_path):
+    from scipy.optimize import minimize
+
+    arm = li_todorov_arm()
+    postures = np.deg2rad([[20.0, 60.0], [45.0, 90.0], [70.0, 120.0]])
+    ws = workspace_stiffness(arm, postures, (0.2, 1.0))
+    assert ws.activations.shape == (2, 3, 6)
+    for m, level in enumerate(ws.levels):
+        for n, q in enumerate(postures):
+            a = ws.activations[m, n]
+            np.testing.assert_allclose(api.arm_muscle_torques(arm, q, [0.0, 0.0], a), 0.0, atol=1e-9)
+            st = arm_statics(arm, q)
+            hold = {"type": "eq", "fun": lambda x, st=st: st.torque0 + st.torque @ x - st.needed}
+            ref = minimize(lambda x, c=level: (x - c) @ (x - c), np.full(6, 0.5), method="SLSQP",
+                           bounds=[(0, 1)] * 6, options={"ftol": 1e-14}, constraints=hold)  # fmt: skip
+            assert (a - level) @ (a - level) <= ref.fun + 1e-9
+    np.testing.assert_allclose(ws.joint, api.arm_joint_stiffness(arm, postures[None], ws.activations), rtol=1e-14)
+    # More co-activation, stiffer joints.
+    assert (ws.joint[1, :, 0, 0] > 3 * ws.joint[0, :, 0, 0]).all()
+    np.testing.assert_allclose(ws.hand, api.arm_hand_position(arm, postures), atol=1e-15)
+    (path,) = save_figure(draw_workspace_ellipses(ws), tmp_path / "workspace")
     assert path.stat().st_size > 10_000

@@ -32,6 +32,7 @@ if TYPE_CHECKING:  # what type checkers and the API docs see; at run time __geta
         reachable_ellipses,
         solve_stiffness_coactivation,
     )
+    from antagonist.analysis.arm_workspace import WorkspaceStiffness, holding_activations, workspace_stiffness
     from antagonist.analysis.calibration import METRICS, CalibrationResult, calibrate, max_stiffness, max_viscosity
     from antagonist.analysis.linear_system import SystemLinearization, linearize_system
     from antagonist.analysis.phase import StatePortrait, phase_portrait_states
@@ -114,6 +115,7 @@ _HOMES = {
         "reachable_ellipses",
         "solve_stiffness_coactivation",
     ),
+    "antagonist.analysis.arm_workspace": ("WorkspaceStiffness", "holding_activations", "workspace_stiffness"),
     "antagonist.analysis.calibration": ("METRICS", "CalibrationResult", "calibrate", "max_stiffness", "max_viscosity"),
     "antagonist.analysis.linear_system": ("SystemLinearization", "linearize_system"),
     "antagonist.analysis.phase": ("StatePortrait", "phase_portrait_states"),
@@ -262,6 +264,7 @@ __all__ = [
     "TorquePulses",
     "TorqueStep",
     "ValidationError",
+    "WorkspaceStiffness",
     "__version__",
     "angular_acceleration",
     "arm_acceleration",
@@ -291,6 +294,7 @@ __all__ = [
     "force_velocity",
     "force_velocity_slope",
     "gravity_torque",
+    "holding_activations",
     "joint_stiffness",
     "joint_viscosity",
     "li_todorov_arm",
@@ -317,6 +321,7 @@ __all__ = [
     "solve_stiffness_coactivation",
     "stiffness_ellipse",
     "stiffness_range",
+    "workspace_stiffness",
 ]
 
 

@@ -9,10 +9,11 @@ to rounding because the map is affine), and the questions below are linear:
 
 * :func:`solve_stiffness_coactivation`: holding the posture against a load (2 torque
   equations) with a wanted symmetric K_q (3 entries): 5 equations, 6 activations in
-  [0, 1]. The least-effort solution (min Σ a_i²) of this bounded problem is found exactly:
-  the optimum's free activations are the least-norm solution of the equations on their
-  face of the box, so trying every face (3⁶ = 729: each activation at 0, at 1 or free) and
-  keeping the cheapest feasible candidate finds it. An infeasible request (the bounded
+  [0, 1]. The least-effort solution (min Σ a_i²) of this bounded problem is found exactly
+  (:func:`least_distance_activations`): by Newton's method on its optimality conditions
+  a = clip(Aᵀ λ, 0, 1), A a = b, or where that does not converge by trying every face of
+  the box (3⁶ = 729: each activation at 0, at 1 or free), on which the optimum's free
+  activations are the least-norm solution of the equations. An infeasible request (the bounded
   least-squares residual of ``scipy.optimize.lsq_linear`` above the tolerance) raises
   :class:`InfeasibleCoactivation` with that residual.
 * :func:`reachable_ellipses`: which ellipse shapes (orientation, aspect ratio) the arm can
@@ -41,6 +42,7 @@ __all__ = [
     "InfeasibleCoactivation",
     "ReachableEllipses",
     "arm_statics",
+    "least_distance_activations",
     "reachable_ellipses",
     "solve_stiffness_coactivation",
 ]
@@ -175,7 +177,7 @@ def solve_stiffness_coactivation(
             f"miss the 5 equations by {residual:.3g} (norm of Nm and Nm/rad)",
             residual,
         )
-    best = _least_effort(a_mat, b, tol)
+    best = least_distance_activations(a_mat, b, tol)
     if best is None:  # rounding at a face: the bounded least-squares point is feasible
         best = np.clip(fit.x, 0.0, 1.0)
     act = np.zeros(6)
@@ -184,8 +186,36 @@ def solve_stiffness_coactivation(
     return CoactivationSolution(act, st.torque0 + st.torque @ act, k, float(act @ act))
 
 
-def _least_effort(a_mat, b, tol):
-    """min ||a||² s.t. A a = b, 0 <= a <= 1, by trying every face of the box (module doc)."""
+def least_distance_activations(a_mat, b, tol, center=0.0):
+    """min ||a − center||² s.t. A a = b, 0 <= a <= 1; None if no such a meets A a = b to ``tol``.
+
+    The optimum satisfies a = clip(center + Aᵀ λ, 0, 1) with A a = b (its KKT conditions,
+    sufficient for this convex problem): :func:`_newton` solves that piecewise-linear
+    system for λ by Newton's method, which ends in a few steps; where it does not converge
+    (degenerate faces), :func:`_faces` tries every face of the box (module doc).
+    """
+    c = np.broadcast_to(np.asarray(center, dtype=float), (a_mat.shape[1],))
+    a = _newton(a_mat, b, tol, c)
+    return a if a is not None else _faces(a_mat, b, tol, c)
+
+
+def _newton(a_mat, b, tol, c, max_steps=60):
+    lam = np.zeros(a_mat.shape[0])
+    for _ in range(max_steps):
+        z = c + a_mat.T @ lam
+        a = np.clip(z, 0.0, 1.0)
+        r = a_mat @ a - b
+        if np.linalg.norm(r) <= 0.1 * tol:
+            return a
+        free = (z >= 0.0) & (z <= 1.0)  # at a bound: counted free, so that the start λ = 0 moves
+        jac = a_mat[:, free] @ a_mat[:, free].T
+        lam -= np.linalg.lstsq(jac, r, rcond=None)[0]
+    return None
+
+
+def _faces(a_mat, b, tol, c):
+    """On a face (some activations at 0, some at 1, the rest free) the free ones closest to c
+    are c + A_F⁺ (b' − A_F c); the optimum is the closest feasible of these candidates."""
     n = a_mat.shape[1]
     best, best_cost = None, math.inf
     for state in itertools.product((0, 1, 2), repeat=n):  # 0: at 0, 1: at 1, 2: free
@@ -193,10 +223,11 @@ def _least_effort(a_mat, b, tol):
         free = [i for i, s in enumerate(state) if s == 2]
         rhs = b - a_mat @ a
         if free:
-            a[free] = np.linalg.lstsq(a_mat[:, free], rhs, rcond=None)[0]
+            a_free = a_mat[:, free]
+            a[free] = c[free] + np.linalg.lstsq(a_free, rhs - a_free @ c[free], rcond=None)[0]
         if a.min() < -1e-12 or a.max() > 1.0 + 1e-12 or np.linalg.norm(a_mat @ a - b) > tol:
             continue
-        cost = float(a @ a)
+        cost = float((a - c) @ (a - c))
         if cost < best_cost:
             best, best_cost = np.clip(a, 0.0, 1.0), cost
     return best

@@ -2,7 +2,10 @@
 
 :func:`draw_reachable_ellipses` takes two
 :class:`~antagonist.analysis.arm_coactivation.ReachableEllipses` (the same posture with and
-without the biarticular pair) and shows which ellipse shapes each can reach.
+without the biarticular pair) and shows which ellipse shapes each can reach;
+:func:`draw_workspace_ellipses` takes a
+:class:`~antagonist.analysis.arm_workspace.WorkspaceStiffness` and draws the hand's
+stiffness ellipses across the workspace, with the joint stiffness beside human values.
 """
 
 from __future__ import annotations
@@ -11,7 +14,10 @@ import numpy as np
 
 from antagonist.viz.canvas import subplots
 
-__all__ = ["draw_reachable_ellipses"]
+__all__ = ["HUMAN_JOINT_STIFFNESS", "draw_reachable_ellipses", "draw_workspace_ellipses"]
+
+#: A joint stiffness [Nm/rad] widely used in force-field simulations of the human arm.
+HUMAN_JOINT_STIFFNESS = ((15.0, 6.0), (6.0, 16.0))
 
 
 def _edges(x, log=False):
@@ -76,6 +82,59 @@ def draw_reachable_ellipses(with_pair, without_pair, *, footer: str | None = Non
     ax_e.set_xlabel(f"x direction, major axis scaled to 1 (from {unit}) [-]")
     ax_e.set_ylabel("y direction (ellipses offset for display) [-]")
     ax_e.set_title("examples (grey: six muscles, red: four)", fontsize=10)
+    if footer:
+        fig.text(0.01, 0.005, footer, fontsize=7, color="0.4")
+    return fig
+
+
+def _ellipse_points(k, n=80):
+    """Points F = K d of unit displacements d (the stiffness ellipse of the symmetric part of K)."""
+    t = np.linspace(0.0, 2.0 * np.pi, n)
+    d = np.stack([np.cos(t), np.sin(t)])
+    sym = 0.5 * (k + k.T)
+    return sym @ d
+
+
+def draw_workspace_ellipses(ws, *, reference=HUMAN_JOINT_STIFFNESS, footer: str | None = None):
+    """The hand's stiffness ellipses across the workspace, and K_q beside a human reference.
+
+    Left: the arm at each posture (grey) and the ellipse of K_x at its hand for each
+    co-activation level, scaled to the plot (the legend gives the scale). Right: the entries
+    K11, K12, K22 of K_q [Nm/rad] at every posture and level, against ``reference``.
+    """
+    colors = ("tab:blue", "tab:orange", "tab:green", "tab:red")
+    fig, (ax, ax_k) = subplots(1, 2, figsize=(11, 5), width_ratios=(1.5, 1.0), constrained_layout=True)
+    for (hx, hy), (ex, ey) in zip(ws.hand, ws.elbow, strict=True):
+        ax.plot([0.0, ex, hx], [0.0, ey, hy], color="0.8", lw=0.8, zorder=0)
+    largest = max(float(np.abs(np.linalg.eigvalsh(0.5 * (k + k.T))).max()) for k in ws.endpoint.reshape(-1, 2, 2))
+    reach = float(np.hypot(*ws.hand.T).max() - np.hypot(*ws.hand.T).min()) or 0.1
+    scale = 0.04 * max(reach, 0.1) / largest * 4  # the stiffest ellipse's major axis ~ 16 % of the spread
+    for m, level in enumerate(ws.levels):
+        for n, (hx, hy) in enumerate(ws.hand):
+            px, py = _ellipse_points(ws.endpoint[m, n]) * scale
+            ax.plot(hx + px, hy + py, color=colors[m % len(colors)], lw=1.0,
+                    label=f"co-activation {level:g}" if n == 0 else None)  # fmt: skip
+    ax.plot([0.0], [0.0], "ko", ms=4)
+    ax.set_aspect("equal")
+    ax.set_xlabel("hand x [m]")
+    ax.set_ylabel("hand y [m]")
+    ax.set_title(f"endpoint stiffness K_x (0.1 m on the plot = {0.1 / scale:.3g} N/m)", fontsize=10)
+    ax.legend(loc="best", fontsize=8)
+    names = ("K11", "K12", "K22")
+    entries = np.stack([ws.joint[..., 0, 0], ws.joint[..., 0, 1], ws.joint[..., 1, 1]], axis=-1)
+    for m, level in enumerate(ws.levels):
+        for e in range(3):
+            x = e + 0.25 * (m - (len(ws.levels) - 1) / 2)
+            ax_k.plot(np.full(entries.shape[1], x), entries[m, :, e], "o", ms=3, color=colors[m % len(colors)],
+                      alpha=0.6, label=f"co-activation {level:g}" if e == 0 else None)  # fmt: skip
+    ref = np.asarray(reference, dtype=float)
+    for e, value in enumerate((ref[0, 0], ref[0, 1], ref[1, 1])):
+        ax_k.plot([e - 0.4, e + 0.4], [value, value], color="k", lw=1.5, label="human reference" if e == 0 else None)
+    ax_k.set_xticks(range(3), names)
+    ax_k.set_xlabel("entry of the joint stiffness matrix [-]")
+    ax_k.set_ylabel("joint stiffness K_q [Nm/rad]")
+    ax_k.set_title("K_q at these postures against [[15, 6], [6, 16]] Nm/rad", fontsize=10)
+    ax_k.legend(loc="best", fontsize=8)
     if footer:
         fig.text(0.01, 0.005, footer, fontsize=7, color="0.4")
     return fig
