@@ -111,10 +111,12 @@ def simulate_arm(
     if not isinstance(arm, ArmParams):
         raise TypeError(f"arm must be an ArmParams, got {arm!r}")
     x0 = np.concatenate([check_array("q0", q0, Bounds(), "rad"), check_array("qdot0", qdot0, Bounds(), "rad/s")])
+    x0 = np.array(x0, dtype=float, order="C")
     if x0.shape != (4,):
         raise ValidationError("q0", "q0 and qdot0 must have 2 components each (shoulder, elbow)")
-    act = np.ascontiguousarray(np.broadcast_to(check_activation("activations", activations), (6,)), dtype=float)
-    tau = np.ascontiguousarray(np.broadcast_to(check_array("load_torque", load_torque, Bounds(), "Nm"), (2,)))
+    # Fresh writeable arrays: a read-only view would compile the kernels again as another type.
+    act = np.array(np.broadcast_to(check_activation("activations", activations), (6,)), dtype=float, order="C")
+    tau = np.array(np.broadcast_to(check_array("load_torque", load_torque, Bounds(), "Nm"), (2,)), dtype=float)
     duration = check_number("duration", duration, Bounds(gt=0.0), "s")
     ac = arm.constants()
     if method == "rk4":

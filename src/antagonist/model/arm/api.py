@@ -118,11 +118,13 @@ def _call(quantity, arm, q, qdot=0.0, act=0.0, extra=0.0, side=1.0):
     shape = np.broadcast_shapes(q.shape[:-1], w.shape[:-1], a.shape[:-1], e.shape[:-1], side.shape)
     n = int(np.prod(shape))
 
+    # Always fresh, writeable C arrays: a read-only view (np.broadcast_to's) is another type
+    # to numba, and each type compiles the evaluator again.
     def flat(x, width):
-        return np.ascontiguousarray(np.broadcast_to(x, (*shape, width)).reshape(n, width))
+        return np.array(np.broadcast_to(x, (*shape, width)).reshape(n, width), dtype=float, order="C")
 
     out = np.empty((n, _WIDTH.get(quantity, 4 if quantity in _MATRIX else 2)))
-    sides = np.ascontiguousarray(np.broadcast_to(side, shape).reshape(n))
+    sides = np.array(np.broadcast_to(side, shape).reshape(n), dtype=float, order="C")
     _evaluate(quantity, flat(q, 2), flat(w, 2), flat(a, 6), flat(e, 2), sides, arm.constants(), out)
     return out.reshape(*shape, *_MATRIX.get(quantity, (out.shape[1],)))
 
