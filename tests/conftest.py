@@ -15,6 +15,7 @@ import contextlib
 import importlib
 import os
 import signal
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,6 +23,19 @@ import pytest
 import antagonist as ag
 from antagonist._jit import compile_cache_folder
 from antagonist.cli import main
+
+
+#: Test modules that share the session's reproduction (:func:`reproduction_dir`): one group.
+REPRODUCTION_MODULES = {"test_reproduce", "test_regression", "test_reproduce_parallel"}
+
+
+def pytest_collection_modifyitems(items):
+    """Under pytest-xdist (``-n``, ``--dist loadgroup``: pyproject.toml), each module's tests run
+    in one worker, so that a module-scoped fixture (a compilation, a site build) runs once; the
+    modules sharing the session's reproduction run in one worker together, so it runs once too."""
+    for item in items:
+        module = Path(item.nodeid.split("::")[0]).stem  # doctest items too
+        item.add_marker(pytest.mark.xdist_group("reproduction" if module in REPRODUCTION_MODULES else module))
 
 
 @pytest.fixture(scope="session", autouse=True)

@@ -306,12 +306,18 @@ def test_potential_energy_gives_the_conservative_torque(family):
     np.testing.assert_allclose(-du, torque, rtol=1e-6, atol=1e-6)
 
 
+#: The engine each family's run takes: the fixed-step engine for De Groote's (a family is a record type of
+#: its own, so each compiles the engine again, about 30 s), the reference engine for the others.
+FAMILY_ENGINES = {family: "reference" for family in NORMALISED} | dict.fromkeys(("degroote2016", "degroote2016_opensim"), "fixed")
+
+
 @pytest.mark.parametrize("family", NORMALISED)
 def test_a_run_with_each_family_rests_at_its_own_equilibrium(family):
     """Fig. 3b's activations (a1 = 0.5, a2 from (11) for the family's curves), started at rest at
     α* = −0.4 rad without the impulse: the engine's lever stays there (the engine sees the
     same curves as the equilibrium solver); the paper's a2 would not hold it."""
-    data = with_changes(read_scenario_file("scenarios/fig3-medium.toml"), {"params.overrides.curves": family})
+    changes = {"params.overrides.curves": family, "solver.engine": FAMILY_ENGINES[family]}
+    data = with_changes(read_scenario_file("scenarios/fig3-medium.toml"), changes)
     data["initial"] = {"alpha": -0.4, "omega": 0.0}
     data["loads"] = [load for load in data["loads"] if load["type"] != "torque_pulses"]
     data["duration"] = 1.0

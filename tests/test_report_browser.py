@@ -39,7 +39,7 @@ if CHROMIUM is None:
     pytest.skip("headless Chromium is not installed (Debian: apt-get install chromium)", allow_module_level=True)
 
 WIDTHS = (1400, 400)
-N_IMAGES = 27  # 18 paper figures (9 experiments x 2 parameter sets) and 9 ambiguities
+N_IMAGES = 31  # 18 paper figures (9 experiments x 2 parameter sets), 9 ambiguities, 4 beyond the paper
 
 # Headless Chromium lays a page out at least 500 px wide, whatever --window-size says (its
 # screenshots are then cropped, not narrower layouts). So the report is shown in an iframe

@@ -260,7 +260,7 @@ def test_output_of_the_work_goes_to_stderr_at_the_descriptor():
 
 def test_reproduce_json_stdout_is_one_document(tmp_path):
     out_dir = tmp_path / "out"
-    argv = ["reproduce", "--json", "--no-reference-check", "--params", "paper", "--out", str(out_dir)]
+    argv = ["reproduce", "--json", "--no-reference-check", "--params", "paper", "--paper-only", "--out", str(out_dir)]
     proc = subprocess.run([sys.executable, "-c", CLI_ENV_CODE, *argv], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr[-2000:]
     record = json.loads(proc.stdout)
