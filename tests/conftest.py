@@ -24,7 +24,6 @@ import antagonist as ag
 from antagonist._jit import compile_cache_folder
 from antagonist.cli import main
 
-
 #: Test modules that share the session's reproduction (:func:`reproduction_dir`): one group.
 REPRODUCTION_MODULES = {"test_reproduce", "test_regression", "test_reproduce_parallel"}
 

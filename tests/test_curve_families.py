@@ -308,7 +308,7 @@ def test_potential_energy_gives_the_conservative_torque(family):
 
 #: The engine each family's run takes: the fixed-step engine for De Groote's (a family is a record type of
 #: its own, so each compiles the engine again, about 30 s), the reference engine for the others.
-FAMILY_ENGINES = {family: "reference" for family in NORMALISED} | dict.fromkeys(("degroote2016", "degroote2016_opensim"), "fixed")
+FAMILY_ENGINES = dict.fromkeys(NORMALISED, "reference") | {"degroote2016": "fixed", "degroote2016_opensim": "fixed"}
 
 
 @pytest.mark.parametrize("family", NORMALISED)
