@@ -406,3 +406,27 @@ def test_cli_export_bad_input_is_one_line_and_leaves_nothing(tmp_path, monkeypat
 def test_to_osim_path_must_name_a_file(osim):
     with pytest.raises(ValidationError, match="path: must name a file"):
         to_osim(ag.preset("paper"), "")
+
+
+@pytest.mark.parametrize(
+    ("scenario", "fragment"),
+    [
+        (
+            "fig3-high-tendon",
+            "tendon.model: the OpenSim export models rigid tendons only (the paper's), got 'degroote2016'",
+        ),
+        (None, "curves: the OpenSim export maps the paper's muscle curves only (curves = 'paper'), got 'millard2012'"),
+    ],
+)
+def test_export_refuses_what_it_would_not_carry_over(scenario, fragment):
+    """A compliant tendon or another curve family is refused, not exported as the paper's muscle."""
+    from antagonist.interop.opensim import osim_mapping
+
+    source = (
+        ag.load_scenario(ag.bundled_scenario(scenario))
+        if scenario
+        else ag.preset("paper").replace({"curves": "millard2012"})
+    )
+    with pytest.raises(ag.ValidationError) as err:
+        osim_mapping(source)
+    assert str(err.value) == fragment
