@@ -59,10 +59,12 @@ __all__ = [
     "reference_kernel",
     "reference_rate_kernel",
     "renshaw_kernel",
+    "solve_affine_loop_kernel",
     "solve_stiffness_loop_kernel",
     "spindle_kernel",
     "steady_integral_kernel",
     "stiffness_pi_kernel",
+    "windup_kernel",
 ]
 
 
@@ -159,6 +161,19 @@ def solve_stiffness_loop_kernel(alpha, omega, a_alpha1, a_alpha2, k_star, gain, 
     k00 = joint_stiffness_kernel(alpha, omega, 0.0, 0.0, pc)
     k10 = joint_stiffness_kernel(alpha, omega, 1.0, 0.0, pc)
     k01 = joint_stiffness_kernel(alpha, omega, 0.0, 1.0, pc)
+    return solve_affine_loop_kernel(a_alpha1, a_alpha2, k_star, gain, offset, k00, k10, k01)
+
+
+@kernel
+def solve_affine_loop_kernel(a_alpha1, a_alpha2, k_star, gain, offset, k00, k10, k01):
+    """a_K = gain · (K* − K(a1, a2)) + offset with a_i = sat(a_αi + a_K) and K affine in (a1, a2).
+
+    K = k00 + (k10 − k00) a1 + (k01 − k00) a2.
+
+    The piecewise-linear solve of :func:`solve_stiffness_loop_kernel` for any stiffness affine
+    in the two activations (k10: muscle 1 alone at full activation, k01: muscle 2 alone);
+    the two-joint arm's controller calls it per joint.
+    """
     lo, hi = min(-a_alpha1, -a_alpha2), max(-a_alpha1, -a_alpha2)
     pts = (lo, min(hi, lo + 1.0), max(hi, lo + 1.0), hi + 1.0)
     g_prev = _loop_residual(pts[0], a_alpha1, a_alpha2, k_star, gain, offset, k00, k10, k01)
@@ -170,6 +185,14 @@ def solve_stiffness_loop_kernel(alpha, omega, a_alpha1, a_alpha2, k_star, gain, 
             return pts[j - 1] + (pts[j] - pts[j - 1]) * (-g_prev) / (g - g_prev)
         g_prev = g
     return pts[3] - g_prev
+
+
+@kernel
+def windup_kernel(e_k, a_alpha1, a_alpha2, a_k):
+    """True where both muscles saturate in the direction e_K pushes (the integral is then frozen)."""
+    up = (e_k > 0.0) & (a_alpha1 + a_k >= 1.0) & (a_alpha2 + a_k >= 1.0)
+    down = (e_k < 0.0) & (a_alpha1 + a_k <= 0.0) & (a_alpha2 + a_k <= 0.0)
+    return up | down
 
 
 @kernel
@@ -190,9 +213,7 @@ def _solved_pi(alpha, omega, a_alpha1, a_alpha2, k_star, integral, cc, pc):
     a_k = solve_stiffness_loop_kernel(alpha, omega, a_alpha1, a_alpha2, k_star, gain, cc.c_i_k * integral, pc)
     k_comp = joint_stiffness_kernel(alpha, omega, renshaw_kernel(a_alpha1, a_k), renshaw_kernel(a_alpha2, a_k), pc)
     e_k = k_star - k_comp
-    up = (e_k > 0.0) & (a_alpha1 + a_k >= 1.0) & (a_alpha2 + a_k >= 1.0)
-    down = (e_k < 0.0) & (a_alpha1 + a_k <= 0.0) & (a_alpha2 + a_k <= 0.0)
-    if (cc.anti_windup != 0.0) & (up | down):
+    if (cc.anti_windup != 0.0) & windup_kernel(e_k, a_alpha1, a_alpha2, a_k):
         a_k = solve_stiffness_loop_kernel(alpha, omega, a_alpha1, a_alpha2, k_star, cc.c_p_k, cc.c_i_k * integral, pc)
         a1, a2 = renshaw_kernel(a_alpha1, a_k), renshaw_kernel(a_alpha2, a_k)
         return a_k, integral, joint_stiffness_kernel(alpha, omega, a1, a2, pc)

@@ -1,15 +1,19 @@
-"""Simulate the two-joint arm: held activations and joint torques, two integrators.
+"""Simulate the two-joint arm: held activations and joint torques, two integrators, or in closed loop.
 
-A first engine for the arm (issue 15): the activations of the six muscles and the
-external joint torques are held constant over the run; the state is (q1, q2, q̇1, q̇2).
-Both integrators call the same compiled right-hand side
-(:func:`~antagonist.model.arm.kernels.forward_dynamics_kernel`):
+Open loop: the activations of the six muscles and the external joint torques are held
+constant over the run; the state is (q1, q2, q̇1, q̇2). Both integrators call the same
+compiled right-hand side (:func:`~antagonist.model.arm.kernels.forward_dynamics_kernel`):
 
 * ``method="rk4"``: classical fixed-step RK4 in one compiled loop (step ``dt``);
 * ``method="DOP853"`` (or any of ``solve_ivp``'s): scipy's adaptive integrator with the
   given tolerances, the reference.
 
 The stops switch (MODEL.md 1), so a run that reaches them is accurate to the step only.
+
+Closed loop: with ``controller`` (an :class:`~antagonist.control.arm_controller.ArmControllerSpec`)
+the activations come from the arm's controller at its sample rate, held between samples,
+and RK4 runs ``dt`` steps in between (:mod:`antagonist.engine.arm_loop`); ``hand_field``
+adds a velocity-dependent hand force F = B ẋ.
 """
 
 from __future__ import annotations
@@ -21,12 +25,14 @@ from typing import ClassVar
 import numpy as np
 
 from antagonist._jit import loop_kernel
+from antagonist.control.arm_controller import ArmControllerSpec
+from antagonist.engine.arm_loop import ArmLoopRun, run_arm_loop
 from antagonist.errors import SimulationError, ValidationError
 from antagonist.model.arm.kernels import forward_dynamics_kernel
 from antagonist.model.arm.parameters import ArmParams
 from antagonist.validation import Bounds, check_activation, check_array, check_number
 
-__all__ = ["ArmRun", "arm_rates", "simulate_arm"]
+__all__ = ["ArmLoopRun", "ArmRun", "arm_rates", "simulate_arm"]
 
 
 @loop_kernel
@@ -86,7 +92,9 @@ def simulate_arm(
     record_dt: float | None = None,
     rtol: float = 1e-10,
     atol: float = 1e-12,
-) -> ArmRun:
+    controller: ArmControllerSpec | None = None,
+    hand_field=None,
+) -> ArmRun | ArmLoopRun:
     """Integrate the arm from (q0, q̇0) for ``duration`` [s] with held activations and joint torques.
 
     Parameters
@@ -107,6 +115,13 @@ def simulate_arm(
         for RK4, 1 ms for ``solve_ivp``.
     rtol, atol : float
         Tolerances of ``solve_ivp``.
+    controller : ArmControllerSpec, optional
+        Close the loop: ``activations`` is ignored, the controller sends them at its sample
+        rate (held between samples); ``dt`` must divide the sample period; RK4 only. Returns
+        an :class:`ArmLoopRun` (one row per controller sample).
+    hand_field : 2 x 2 array, optional
+        B [N s/m] of a hand force F = B ẋ (e.g. the curl field [[0, 13], [-13, 0]]),
+        closed loop only.
     """
     if not isinstance(arm, ArmParams):
         raise TypeError(f"arm must be an ArmParams, got {arm!r}")
@@ -118,6 +133,10 @@ def simulate_arm(
     act = np.array(np.broadcast_to(check_activation("activations", activations), (6,)), dtype=float, order="C")
     tau = np.array(np.broadcast_to(check_array("load_torque", load_torque, Bounds(), "Nm"), (2,)), dtype=float)
     duration = check_number("duration", duration, Bounds(gt=0.0), "s")
+    if controller is not None:
+        return _closed_loop(arm, controller, x0, tau, duration, method, dt, hand_field)
+    if hand_field is not None:
+        raise ValidationError("hand_field", "a hand force field needs the closed loop (give a controller)")
     ac = arm.constants()
     if method == "rk4":
         dt = check_number("dt", dt, Bounds(gt=0.0), "s")
@@ -146,3 +165,19 @@ def simulate_arm(
     if not sol.success:
         raise SimulationError(f"the arm run with {method} failed: {sol.message}")
     return ArmRun(sol.t, sol.y[:2].T.copy(), sol.y[2:].T.copy(), method)
+
+
+def _closed_loop(arm, controller, x0, tau, duration, method, dt, hand_field):
+    if not isinstance(controller, ArmControllerSpec):
+        raise TypeError(f"controller must be an ArmControllerSpec, got {controller!r}")
+    if method != "rk4":
+        raise ValidationError("method", f"the closed loop runs with 'rk4' only, got {method!r}")
+    period = 1.0 / controller.options.sample_rate
+    dt = check_number("dt", dt, Bounds(gt=0.0, le=period), "s")
+    substeps = round(period / dt)
+    if abs(substeps * dt - period) > 1e-9 * period:
+        raise ValidationError("dt", f"must divide the controller's sample period {period:g} s, got {dt:g} s")
+    field = np.zeros((2, 2)) if hand_field is None else check_array("hand_field", hand_field, Bounds(), "N s/m")
+    if field.shape != (2, 2):
+        raise ValidationError("hand_field", f"must be a 2 x 2 matrix [N s/m], got shape {field.shape}")
+    return run_arm_loop(arm, controller, x0, tau, field, duration, substeps)

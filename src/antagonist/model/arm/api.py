@@ -26,6 +26,7 @@ __all__ = [
     "arm_energy",
     "arm_gravity",
     "arm_hand_position",
+    "arm_inverse_kinematics",
     "arm_jacobian",
     "arm_joint_stiffness",
     "arm_joint_viscosity",
@@ -236,3 +237,21 @@ def arm_endpoint_viscosity(arm, q, activations, side=1.0):
     ``side`` as in :func:`arm_joint_viscosity`.
     """
     return _call(_B_HAND, arm, q, 0.0, activations, side=side)
+
+
+def arm_inverse_kinematics(arm, x):
+    """The posture q (..., 2) [rad] that puts the hand at ``x`` (..., 2) [m], elbow flexed (0 < q2 < π).
+
+    Closed form: cos q2 = (|x|² − l1² − l2²) / (2 l1 l2), q1 = atan2(y, x) − atan2(l2 sin q2,
+    l1 + l2 cos q2). Raises ValueError for a point out of reach (|x| outside [|l1 − l2|, l1 + l2]).
+    """
+    if not isinstance(arm, ArmParams):
+        raise TypeError(f"arm must be an ArmParams, got {arm!r}")
+    p = _components("x", x, 2, "m")
+    l1, l2 = arm.segments.upper_length, arm.segments.forearm_length
+    c2 = (np.sum(p * p, axis=-1) - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
+    if np.any(np.abs(c2) > 1.0):
+        raise ValueError(f"x: a point out of the arm's reach (|x| must lie in [{abs(l1 - l2):g}, {l1 + l2:g}] m)")
+    q2 = np.arccos(c2)
+    q1 = np.arctan2(p[..., 1], p[..., 0]) - np.arctan2(l2 * np.sin(q2), l1 + l2 * np.cos(q2))
+    return np.stack([q1, q2], axis=-1)

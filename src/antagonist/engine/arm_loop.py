@@ -1,0 +1,132 @@
+"""The arm in closed loop with its controller: a sampled-data system, compiled.
+
+As the one-joint loop (docs/controller.md): at each controller sample (1 kHz by default)
+the controller (:func:`~antagonist.control.arm_kernels.arm_controller_step_kernel`) reads
+the joints' state and the measured external joint torques and sends six activations, held
+(zero-order hold) while classical RK4 integrates the arm over the sample in ``substeps``
+steps. External loads: held joint torques and a velocity-dependent hand force field
+F = B ẋ [N] (B [N s/m], e.g. a curl field), applied as joint torques Jᵀ F and evaluated at
+every stage of RK4; the controller's load sensors (the Golgi tendon organs of (12), (17))
+measure their sum at the sample, as τ_L in the sign of the paper's (7) (τ_L = −τ_ext: positive
+where the load opposes flexion), so that the compliant offset (12) yields to it as the
+one-joint controller does. A run stops with
+:class:`~antagonist.errors.SimulationError` as the one-joint loop does (state not finite,
+|q̇| > 1e4 rad/s, an α-motor-neuron or stiffness output beyond ``activation_limit``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from antagonist._jit import kernel, loop_kernel
+from antagonist.control.arm_controller import ArmControllerSpec
+from antagonist.control.arm_kernels import ARM_STATE_SIZE, arm_controller_step_kernel, arm_divergence_kernel
+from antagonist.control.kernels import CONTROLLER_SIGNALS, divergence_message
+from antagonist.errors import SimulationError
+from antagonist.model.arm.kernels import forward_dynamics_kernel, jacobian_kernel
+
+__all__ = ["ArmLoopRun", "field_torque_kernel", "run_arm_loop"]
+
+
+@kernel
+def field_torque_kernel(q1, q2, w1, w2, tau, field, ac):
+    """Joint torques [Nm] of the held torques ``tau`` plus Jᵀ B ẋ, ẋ = J q̇, B = ``field`` (B11, B12, B21, B22)."""
+    j11, j12, j21, j22 = jacobian_kernel(q1, q2, ac)
+    vx, vy = j11 * w1 + j12 * w2, j21 * w1 + j22 * w2
+    fx, fy = field[0] * vx + field[1] * vy, field[2] * vx + field[3] * vy
+    return tau[0] + j11 * fx + j21 * fy, tau[1] + j12 * fx + j22 * fy
+
+
+@loop_kernel
+def _rates(x, act, tau, field, ac, out):
+    t1, t2 = field_torque_kernel(x[0], x[1], x[2], x[3], tau, field, ac)
+    out[0] = x[2]
+    out[1] = x[3]
+    out[2], out[3] = forward_dynamics_kernel(x[0], x[1], x[2], x[3], act, t1, t2, ac)
+
+
+@loop_kernel
+def _run(x0, tau, field, ac, ccs, lc, traj, kref1, kref2, coact, ring_size, limit, substeps, n_samples, xs, acts,
+         sig):  # fmt: skip
+    """Fill xs (n+1, 4), acts (n, 6), sig (n, 2, 10); return (code, joint, sample) (code 0: finished)."""
+    dt_c = ccs[0].dt
+    h = dt_c / substeps
+    state = np.zeros(ARM_STATE_SIZE)
+    ring = np.zeros((2, ring_size))
+    act = np.zeros(6)
+    measured = np.zeros(2)
+    k1, k2, k3, k4, y = np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4)
+    x = x0.copy()
+    xs[0] = x
+    for k in range(n_samples):
+        e1, e2 = field_torque_kernel(x[0], x[1], x[2], x[3], tau, field, ac)
+        measured[0], measured[1] = -e1, -e2  # τ_L in the sign of (7): positive opposes flexion
+        arm_controller_step_kernel(k * dt_c, x, measured, ac, ccs, lc, traj, kref1, kref2, coact, state, ring, act,
+                                   sig[k])  # fmt: skip
+        acts[k] = act
+        code, joint = arm_divergence_kernel(x, sig[k], limit)
+        if code != 0:
+            return code, joint, k
+        for _ in range(substeps):
+            _rates(x, act, tau, field, ac, k1)
+            for i in range(4):
+                y[i] = x[i] + 0.5 * h * k1[i]
+            _rates(y, act, tau, field, ac, k2)
+            for i in range(4):
+                y[i] = x[i] + 0.5 * h * k2[i]
+            _rates(y, act, tau, field, ac, k3)
+            for i in range(4):
+                y[i] = x[i] + h * k3[i]
+            _rates(y, act, tau, field, ac, k4)
+            for i in range(4):
+                x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        xs[k + 1] = x
+    return 0, 0, n_samples
+
+
+@dataclass(frozen=True)
+class ArmLoopRun:
+    """A closed-loop run of the arm, one row per controller sample.
+
+    ``t`` (n,) [s], ``q`` (n, 2) [rad], ``qdot`` (n, 2) [rad/s] at the samples;
+    ``activations`` (n, 6) the commands sent there (MUSCLE_NAMES order); ``controller``
+    (n, 2, 10) each joint's CONTROLLER_SIGNALS (:meth:`signal`).
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qdot: np.ndarray
+    activations: np.ndarray
+    controller: np.ndarray
+    method: str = "rk4"
+
+    units: ClassVar[dict[str, str]] = {"t": "s", "q": "rad", "qdot": "rad/s", "activations": ""}
+
+    def signal(self, name: str, joint: int) -> np.ndarray:
+        """One controller signal (CONTROLLER_SIGNALS: reference, ..., k_star, k_comp, a_k) of joint 0 or 1."""
+        if name not in CONTROLLER_SIGNALS:
+            raise ValueError(f"unknown controller signal {name!r}; choose one of: {', '.join(CONTROLLER_SIGNALS)}")
+        return self.controller[:, joint, CONTROLLER_SIGNALS.index(name)]
+
+
+def run_arm_loop(arm, controller: ArmControllerSpec, x0, tau, field, duration: float, substeps: int) -> ArmLoopRun:
+    """Run the closed loop (module doc); inputs already checked by :func:`~antagonist.engine.arm.simulate_arm`."""
+    ccs, lc = controller.constants()
+    n = max(1, round(duration * controller.options.sample_rate))
+    xs, acts, sig = np.empty((n + 1, 4)), np.zeros((n, 6)), np.zeros((n, 2, len(CONTROLLER_SIGNALS)))
+    kref = [np.ascontiguousarray(r.table()) for r in controller.stiffness]
+    code, joint, k = _run(x0, tau, np.ascontiguousarray(field, dtype=float).reshape(4), arm.constants(), ccs, lc,
+                          controller.trajectory.table(), kref[0], kref[1], controller.coactivation_table(),
+                          controller.window_samples, controller.options.activation_limit, substeps, n, xs, acts,
+                          sig)  # fmt: skip
+    if code != 0:
+        x = xs[k]
+        name = ("shoulder", "elbow")[joint]
+        msg = divergence_message(int(code), k * ccs[0].dt, x[joint], x[2 + joint], sig[k, joint],
+                                 controller.options.activation_limit)  # fmt: skip
+        raise SimulationError(msg.replace("state alpha", f"{name}: q").replace("omega =", "qdot ="))
+    t = np.arange(n) * ccs[0].dt
+    return ArmLoopRun(t, xs[:n, :2].copy(), xs[:n, 2:].copy(), acts, sig)
