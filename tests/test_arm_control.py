@@ -9,7 +9,13 @@ import numpy as np
 import pytest
 
 from antagonist.analysis.arm_control import matrix_controller, stiffness_schedule
-from antagonist.control.arm_controller import ArmControllerSpec, ArmTrajectory, arm_gains, gain_scales, minimum_jerk_reach
+from antagonist.control.arm_controller import (
+    ArmControllerSpec,
+    ArmTrajectory,
+    arm_gains,
+    gain_scales,
+    minimum_jerk_reach,
+)
 from antagonist.control.spec import ControllerOptions, Reference
 from antagonist.engine.arm import simulate_arm
 from antagonist.errors import SimulationError, ValidationError
@@ -127,20 +133,21 @@ def test_stiffness_matrix_mode_schedule_gives_the_wanted_stiffness():
 
 def test_divergence_and_refusals():
     gains = tuple(dataclasses.replace(g, c_p_alpha=1e9) for g in arm_gains(ARM))
-    spec = ArmControllerSpec(ArmTrajectory.hold(CENTRE + [0.1, 0.0]), (Reference.constant(2.0),) * 2, gains)
+    spec = ArmControllerSpec(ArmTrajectory.hold(CENTRE + np.array([0.1, 0.0])), (Reference.constant(2.0),) * 2, gains)
     with pytest.raises(SimulationError, match=r"diverged at t = 0\.0000 s: a_alpha2 = .* shoulder: q = 0\.785"):
         simulate_arm(ARM, CENTRE, duration=0.1, controller=spec)
-    base = dict(trajectory=ArmTrajectory.hold(CENTRE), stiffness=(Reference.constant(2.0),) * 2, gains=arm_gains(ARM))
-    with pytest.raises(ValidationError, match="options.delay_efferent: the arm's controller supports only 0.0"):
+    base = {"trajectory": ArmTrajectory.hold(CENTRE), "stiffness": (Reference.constant(2.0),) * 2,
+            "gains": arm_gains(ARM)}  # fmt: skip
+    with pytest.raises(ValidationError, match=r"options\.delay_efferent: the arm's controller supports only 0\.0"):
         ArmControllerSpec(**base, options=ControllerOptions(delay_efferent=0.002))
     with pytest.raises(ValidationError, match="biarticular: must be one of 'none', 'mean', 'coactivation'"):
         ArmControllerSpec(**base, biarticular="both")
     with pytest.raises(ValidationError, match="give a schedule exactly when mode = 'matrix'"):
         ArmControllerSpec(**base, mode="matrix")
-    with pytest.raises(ValidationError, match="trajectory.t: must start at 0 s"):
+    with pytest.raises(ValidationError, match=r"trajectory\.t: must start at 0 s"):
         ArmTrajectory(np.array([0.1]), np.zeros((1, 2)), np.zeros((1, 2)))
     spec = ArmControllerSpec(**base)
-    with pytest.raises(ValidationError, match="dt: must divide the controller's sample period 0.001 s"):
+    with pytest.raises(ValidationError, match=r"dt: must divide the controller's sample period 0\.001 s"):
         simulate_arm(ARM, CENTRE, duration=0.1, controller=spec, dt=3e-4)
     with pytest.raises(ValidationError, match="hand_field: a hand force field needs the closed loop"):
         simulate_arm(ARM, CENTRE, duration=0.1, hand_field=ex.CURL_FIELD)

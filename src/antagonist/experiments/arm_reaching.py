@@ -79,12 +79,12 @@ class Reach:
     @property
     def max_deviation(self) -> float:
         """max |perpendicular| [m] up to the end of the movement plus 0.1 s."""
-        n = int(round((ONSET + MOVE + 0.1) / (self.run.t[1] - self.run.t[0])))
+        n = round((ONSET + MOVE + 0.1) / (self.run.t[1] - self.run.t[0]))
         return float(np.abs(self.perpendicular[:n]).max())
 
 
 def _spec(arm, traj, condition, k_cns, biarticular):
-    k, adaptive, matrix = CONDITIONS[condition] if condition in CONDITIONS else (k_cns, False, None)
+    k, adaptive, matrix = CONDITIONS.get(condition, (k_cns, False, None))
     k = k if k_cns is None else k_cns
     gains = arm_gains(arm)
     if not adaptive:
@@ -96,7 +96,10 @@ def _spec(arm, traj, condition, k_cns, biarticular):
 
 def reach_condition(arm, condition: str, direction: float, field: bool, *, k_cns: float | None = None,
                     biarticular: str = "mean", distance: float = 0.1) -> Reach:  # fmt: skip
-    """One reach of ``condition`` (a key of :data:`CONDITIONS`, or any name with ``k_cns`` [Nm/rad]) towards ``direction``."""
+    """One reach of ``condition`` towards ``direction`` [rad].
+
+    ``condition``: a key of :data:`CONDITIONS`, or any name with ``k_cns`` [Nm/rad].
+    """
     offset = distance * np.array([math.cos(direction), math.sin(direction)])
     traj = minimum_jerk_reach(arm, CENTRE, offset, MOVE, onset=ONSET)
     spec = _spec(arm, traj, condition, k_cns, biarticular)
@@ -114,13 +117,13 @@ def centre_out(arm=None, condition: str = "low", field: bool = False, *, targets
 
 def _field_effect(free: list[Reach], curl: list[Reach]) -> np.ndarray:
     """Per target: max distance perpendicular to the path between the field and the free run [m]."""
-    n = int(round((ONSET + MOVE + 0.1) / (free[0].run.t[1] - free[0].run.t[0])))
+    n = round((ONSET + MOVE + 0.1) / (free[0].run.t[1] - free[0].run.t[0]))
     return np.array([np.abs(c.perpendicular[:n] - f.perpendicular[:n]).max() for f, c in zip(free, curl, strict=True)])
 
 
 def _coactivation(reaches: list[Reach]) -> float:
     """Mean activation of the six muscles over the hold before the movement (the co-activation level)."""
-    k = int(round(ONSET / (reaches[0].run.t[1] - reaches[0].run.t[0])))
+    k = round(ONSET / (reaches[0].run.t[1] - reaches[0].run.t[0]))
     return float(np.mean([r.run.activations[k // 2 : k].mean() for r in reaches]))
 
 
