@@ -183,6 +183,8 @@ def write_arm_reaching(out, *, levels=(1.0, 2.0, 3.0, 4.0, 5.0, 6.0), gif: bool 
         q1 = r.run.q[:, 0]
         elbow = arm.segments.upper_length * np.column_stack([np.cos(q1), np.sin(q1)])
         start = api.arm_hand_position(arm, np.array(CENTRE))
-        files.append(animate_reach(elbow, r.hand + start, r.target + start, out / "arm-reach.gif"))
+        files.append(animate_reach(elbow, r.hand + start, r.target + start, out / "arm-reach.gif",
+                                   dt=float(r.run.t[1] - r.run.t[0]),
+                                   title="curl field 13 N s/m, K*_CNS = 1 Nm/rad"))  # fmt: skip
     numbers["files"] = [str(f) for f in files]
     return numbers

@@ -91,8 +91,10 @@ def draw_path_ellipses(paths: dict):
     return fig
 
 
-def animate_reach(elbow, hand, target, path, *, every: int = 20, fps: int = 25) -> Path:
-    """A GIF of the arm (shoulder at the origin) over one reach: ``elbow``, ``hand`` (n, 2) [m], ``target`` (2,) [m]."""
+def animate_reach(elbow, hand, target, path, *, dt: float = 1e-3, title: str = "", every: int = 20,
+                  fps: int = 25) -> Path:  # fmt: skip
+    """A GIF of the arm (shoulder at the origin) over one reach: ``elbow``, ``hand`` (n, 2) [m] every ``dt`` [s],
+    ``target`` (2,) [m]; every ``every``-th sample is a frame."""
     from matplotlib.animation import FuncAnimation, PillowWriter
 
     fig, ax = subplots(figsize=(4.5, 4.5), constrained_layout=True)
@@ -101,6 +103,7 @@ def animate_reach(elbow, hand, target, path, *, every: int = 20, fps: int = 25) 
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
+    ax.set_title(title, fontsize=9)
     ax.plot(*target, "o", mfc="none", mec="k", ms=10)
     (links,) = ax.plot([], [], "o-", color="tab:blue", lw=3)
     (trace,) = ax.plot([], [], color="tab:red", lw=1)
@@ -110,7 +113,7 @@ def animate_reach(elbow, hand, target, path, *, every: int = 20, fps: int = 25) 
     def draw(i):
         links.set_data([0.0, elbow[i, 0], hand[i, 0]], [0.0, elbow[i, 1], hand[i, 1]])
         trace.set_data(hand[: i + 1, 0], hand[: i + 1, 1])
-        label.set_text(f"t = {i * 1e-3:.2f} s")
+        label.set_text(f"t = {i * dt:.2f} s")
         return links, trace, label
 
     anim = FuncAnimation(fig, draw, frames=frames, blit=False)
