@@ -149,6 +149,8 @@ def test_divergence_and_refusals():
     spec = ArmControllerSpec(**base)
     with pytest.raises(ValidationError, match=r"dt: must divide the controller's sample period 0\.001 s"):
         simulate_arm(ARM, CENTRE, duration=0.1, controller=spec, dt=3e-4)
+    with pytest.raises(ValidationError, match="record_dt: the closed loop records every controller sample"):
+        simulate_arm(ARM, CENTRE, duration=0.1, controller=spec, record_dt=0.01)
     with pytest.raises(ValidationError, match="hand_field: a hand force field needs the closed loop"):
         simulate_arm(ARM, CENTRE, duration=0.1, hand_field=ex.CURL_FIELD)
 

@@ -6,11 +6,12 @@ every equation is the one-joint kernel's: the adaptation (16)-(17)
 (:func:`adaptation_kernel`), the compliant offset (12) (:func:`compliant_reference_kernel`),
 the spindle (14), the Ia inhibition and the α-motor neurons (15), the stiffness PI (18)-(19)
 with the algebraic loop solved (:func:`solve_affine_loop_kernel`) and its anti-windup
-(:func:`windup_kernel`), the Renshaw saturation. The joint's mono-articular pair is the
-one-joint model's pair (muscle 1, driven by a_α1, is the extensor; muscle 2 the flexor);
-K_comp of joint j is the arm's K_q,jj (:mod:`antagonist.model.arm.stiffness`) at the
-command, affine in the pair's two activations with every other muscle held (the other
-joint's pair at its new command, the biarticular pair at the previous sample's).
+(:func:`windup_kernel`), the Renshaw saturation, the window of (17) (:func:`window_kernel`).
+The joint's mono-articular pair is the one-joint model's pair (muscle 1, driven by a_α1,
+is the extensor; muscle 2 the flexor); K_comp of joint j is the arm's K_q,jj
+(:mod:`antagonist.model.arm.stiffness`) at the command, affine in the pair's two
+activations with every other muscle held (the other joint's pair at its new command, the
+biarticular pair at the previous sample's).
 
 The biarticular pair (muscles 4, 5) follows the rule ``lc.biarticular``
 (:data:`BIARTICULAR_RULES`): 0 ``"none"`` (held at 0), 1 ``"mean"`` (each gets the mean of
@@ -39,6 +40,7 @@ from antagonist.control.kernels import (
     renshaw_kernel,
     solve_affine_loop_kernel,
     spindle_kernel,
+    window_kernel,
     windup_kernel,
 )
 from antagonist.model.arm.stiffness import joint_stiffness_kernel
@@ -190,22 +192,12 @@ def arm_controller_step_kernel(t, x, tau_load, ac, ccs, lc, traj, kref1, kref2, 
         act[4] = act[5] = renshaw_kernel(0.5 * (a_k[0] + a_k[1]), 0.0)
     else:
         act[4] = act[5] = 0.0
-    n = ring.shape[1]
     for j in range(2):
         b = _PER_JOINT * j
         out[j, 6] = _k_diag(j, x, act, ac)
         out[j, 9] = a_k[j]
-        # The window of |e| dt, as in the one-joint controller_update_kernel.
-        pos = int(state[b + _RING_POS])
-        new = abs(errors[j]) * ccs[j].dt
-        state[b + _WSUM] += new - ring[j, pos]
-        ring[j, pos] = new
-        pos = (pos + 1) % n
-        if pos == 0:
-            total = 0.0
-            for m in range(n):
-                total += ring[j, m]
-            state[b + _WSUM] = total
+        state[b + _WSUM], pos = window_kernel(ring[j], int(state[b + _RING_POS]), state[b + _WSUM],
+                                              abs(errors[j]) * ccs[j].dt)  # fmt: skip
         state[b + _RING_POS] = pos
         state[b + _COUNT] += 1.0
     for i in range(6):

@@ -64,6 +64,7 @@ __all__ = [
     "spindle_kernel",
     "steady_integral_kernel",
     "stiffness_pi_kernel",
+    "window_kernel",
     "windup_kernel",
 ]
 
@@ -195,6 +196,25 @@ def windup_kernel(e_k, a_alpha1, a_alpha2, a_k):
     return up | down
 
 
+@array_kernel
+def window_kernel(ring, pos, total, new):
+    """The window of |e| dt of (17) advanced by one sample ``new``: returns (its sum, the next position).
+
+    A ring of the last n samples (rectangle rule; it starts zeroed, so the window fills from
+    empty). The running sum is recomputed exactly once per lap of the ring, so that rounding
+    cannot accumulate over long runs.
+    """
+    n = ring.shape[0]
+    total += new - ring[pos]
+    ring[pos] = new
+    pos = (pos + 1) % n
+    if pos == 0:
+        total = 0.0
+        for j in range(n):
+            total += ring[j]
+    return total, pos
+
+
 @kernel
 def adaptation_kernel(window_sum, tau_load, c_s):
     """Adaptive stiffness (17): K*_S = c_S · ∫_{t−T}^{t} |e| dt while τ_L ≠ 0, else 0."""
@@ -281,7 +301,6 @@ def controller_update_kernel(
     "delay"``). Updates ``state`` and ``ring``, fills ``out``; returns the command (a1, a2).
     """
     dt = cc.dt
-    n = ring.shape[0]
     alpha_star = reference_kernel(t, position)
     k_cns = reference_kernel(t, stiffness)
     k_s = adaptation_kernel(state[_WSUM], tau_load, cc.c_s)
@@ -319,19 +338,7 @@ def controller_update_kernel(
     a1 = renshaw_kernel(a_alpha1, a_k)
     a2 = renshaw_kernel(a_alpha2, a_k)
 
-    # Window of |e| dt over the last n samples (rectangle rule; the ring starts zeroed, so
-    # it fills from empty). The running sum is recomputed exactly once per lap of the ring
-    # so that rounding cannot accumulate over long runs.
-    pos = int(state[_RING_POS])
-    new = abs(error) * dt
-    state[_WSUM] += new - ring[pos]
-    ring[pos] = new
-    pos = (pos + 1) % n
-    if pos == 0:
-        total = 0.0
-        for j in range(n):
-            total += ring[j]
-        state[_WSUM] = total
+    state[_WSUM], pos = window_kernel(ring, int(state[_RING_POS]), state[_WSUM], abs(error) * dt)
     state[_RING_POS] = pos
     state[_INTEGRAL] = integral
     state[_E_PREV] = error

@@ -134,6 +134,8 @@ def simulate_arm(
     tau = np.array(np.broadcast_to(check_array("load_torque", load_torque, Bounds(), "Nm"), (2,)), dtype=float)
     duration = check_number("duration", duration, Bounds(gt=0.0), "s")
     if controller is not None:
+        if record_dt is not None:
+            raise ValidationError("record_dt", "the closed loop records every controller sample; leave record_dt out")
         return _closed_loop(arm, controller, x0, tau, duration, method, dt, hand_field)
     if hand_field is not None:
         raise ValidationError("hand_field", "a hand force field needs the closed loop (give a controller)")
