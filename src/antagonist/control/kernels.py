@@ -167,13 +167,10 @@ def solve_stiffness_loop_kernel(alpha, omega, a_alpha1, a_alpha2, k_star, gain, 
 
 @kernel
 def solve_affine_loop_kernel(a_alpha1, a_alpha2, k_star, gain, offset, k00, k10, k01):
-    """a_K = gain · (K* − K(a1, a2)) + offset with a_i = sat(a_αi + a_K) and K affine in (a1, a2).
+    """a_K = gain · (K* − K) + offset, a_i = sat(a_αi + a_K), K = k00 + (k10 − k00) a1 + (k01 − k00) a2.
 
-    K = k00 + (k10 − k00) a1 + (k01 − k00) a2.
-
-    The piecewise-linear solve of :func:`solve_stiffness_loop_kernel` for any stiffness affine
-    in the two activations (k10: muscle 1 alone at full activation, k01: muscle 2 alone);
-    the two-joint arm's controller calls it per joint.
+    The solve of :func:`solve_stiffness_loop_kernel` for any K affine in the two activations
+    (k10: muscle 1 alone at full activation, k01: muscle 2 alone); the arm's controller too.
     """
     lo, hi = min(-a_alpha1, -a_alpha2), max(-a_alpha1, -a_alpha2)
     pts = (lo, min(hi, lo + 1.0), max(hi, lo + 1.0), hi + 1.0)
