@@ -413,9 +413,10 @@ def test_to_osim_path_must_name_a_file(osim):
     [
         (
             "fig3-high-tendon",
-            "tendon.model: the OpenSim export models rigid tendons only (the paper's), got 'degroote2016'",
+            "tendon.model: the OpenSim export maps the paper's muscle only (tendon.model = 'rigid'), "
+            "got 'degroote2016'",
         ),
-        (None, "curves: the OpenSim export maps the paper's muscle curves only (curves = 'paper'), got 'millard2012'"),
+        (None, "curves: the OpenSim export maps the paper's muscle only (curves = 'paper'), got 'millard2012'"),
     ],
 )
 def test_export_refuses_what_it_would_not_carry_over(scenario, fragment):

@@ -39,7 +39,7 @@ if CHROMIUM is None:
     pytest.skip("headless Chromium is not installed (Debian: apt-get install chromium)", allow_module_level=True)
 
 WIDTHS = (1400, 400)
-N_IMAGES = 31  # 18 paper figures (9 experiments x 2 parameter sets), 9 ambiguities, 4 beyond the paper
+N_IMAGES = 35  # 18 paper figures (9 experiments x 2 parameter sets), 9 ambiguities, 8 beyond the paper
 
 # Headless Chromium lays a page out at least 500 px wide, whatever --window-size says (its
 # screenshots are then cropped, not narrower layouts). So the report is shown in an iframe
@@ -140,8 +140,9 @@ def test_report_lays_out_without_sideways_scrolling(report, tmp_path, width):
     assert probe["tocLinks"] > 20
     assert probe["missingTargets"] == []
     assert probe["badges"] == 48  # 24 claims x 2 parameter sets
-    # Each experiment's paper and calibrated figures: side by side when wide, stacked when narrow.
-    assert len(probe["sideBySide"]) == 9
+    # Each experiment's paper and calibrated figures (and the arm's four beyond the paper): side by
+    # side when wide, stacked when narrow.
+    assert len(probe["sideBySide"]) == 10
     assert all(probe["sideBySide"]) if width >= 1000 else not any(probe["sideBySide"])
 
 

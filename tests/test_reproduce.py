@@ -146,7 +146,8 @@ def test_csv_files_are_byte_identical_across_runs(output, tmp_path, capsys):
 
 
 BEYOND_FIGURES = ["curve-families-stiffness", "fig3c-beyond", "fig8-delay", "delay-stability"]
-BEYOND_DATA = ["delay-agreement.csv", "delay-tolerance.csv", "delay-stability.nc"]
+BEYOND_FIGURES += ["arm-reach-paths", "arm-reach-deviation", "arm-reach-ellipses", "arm-reachable"]
+BEYOND_DATA = ["delay-agreement.csv", "delay-tolerance.csv", "delay-stability.nc", "arm-reaching.csv", "arm-reach.gif"]
 
 
 def beyond_table(text: str, heading: str) -> list[list[str]]:
@@ -186,6 +187,14 @@ def test_the_section_beyond_the_paper_has_its_figures_and_numbers(output):
     assert families["paper"][2] == "0"
     assert float(families["degroote2016"][2]) > 0
     assert re.search(r"the two verdicts agree at (\d+) of 294 points", beyond)
+    # The arm: co-activation solved for a stiffness matrix ends on target; the curl field's effect
+    # on the path shrinks as K*_CNS (co-activation) grows from 1 to 6 Nm/rad.
+    arm = np.genfromtxt(output / "figures" / "arm-reaching.csv", delimiter=",", names=True)
+    assert arm["free_end_mean_mm"][arm["matrix"] == 1.0][0] < 1.0
+    sweep = arm[(arm["matrix"] == 0.0) & (arm["adaptive"] == 0.0)]
+    effect = dict(zip(sweep["k_star_cns"], sweep["field_effect_mean_mm"], strict=True))
+    assert effect[6.0] < effect[2.0] < effect[1.0]
+    assert "reachable with all six muscles, 0 % without the biarticular pair" in beyond
 
 
 def test_bad_reproduce_arguments(tmp_path, capsys):

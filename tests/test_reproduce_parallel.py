@@ -171,7 +171,7 @@ def test_the_command_line_knows_the_limit_of_jobs():
 
 def test_every_step_has_a_cost_and_the_costly_ones_go_first():
     steps = reproduction_steps(("paper", "calibrated"))
-    assert len(steps) == 36
+    assert len(steps) == 37
     assert {s.kind for s in steps} <= set(COSTS)
     assert all(step_cost(s) > 0 for s in steps)
     # The delay stability map (294 linearisations and simulated pulse tests) is the longest step.

@@ -255,6 +255,58 @@ def _delay_map(base: Path, folder: Path) -> Section:
     return Section("Delay stability map", text, [figure], [(header, rows)], _rel(found["files"], base))
 
 
+def _arm(base: Path, folder: Path) -> Section:
+    import numpy as np
+
+    from antagonist.analysis.arm_coactivation import reachable_ellipses
+    from antagonist.experiments.arm_reaching import CENTRE, write_arm_reaching
+    from antagonist.model.arm.parameters import li_todorov_arm
+    from antagonist.viz.arm_figures import draw_reachable_ellipses
+    from antagonist.viz.plotting import save_figure
+
+    found = write_arm_reaching(folder)
+    arm = li_todorov_arm()
+    with_pair = reachable_ellipses(arm, CENTRE)
+    without = reachable_ellipses(arm, CENTRE, biarticular=False)
+    files = [*found.pop("files"), *save_figure(draw_reachable_ellipses(with_pair, without), folder / "arm-reachable")]
+    rows = []
+    for name, n in found.items():
+        rows.append(
+            [
+                name,
+                _num(n["coactivation"], 2),
+                _num(n["free_end_mean_mm"], 2),
+                _num(n["field_effect_mean_mm"], 3) + f" ({_num(n['field_effect_max_mm'], 3)})",
+                _num(n["field_dev_mean_mm"], 3),
+            ]
+        )
+    header = ["condition", "mean co-activation", "end error, free [mm]", "field effect, mean (max) [mm]",
+              "deviation in the field [mm]"]  # fmt: skip
+    shoulder, elbow = np.rad2deg(CENTRE)
+    text = (
+        "A planar shoulder-elbow arm (Li & Todorov 2004's segments and moment arms) driven by six of the joint's "
+        "Hill muscles, mono- and biarticular, under the paper's controller per joint (docs/controller.md, the arm's "
+        "controller): eight 10 cm centre-out reaches of 0.5 s (minimum jerk) from shoulder "
+        f"{shoulder:g}°, elbow {elbow:g}°, in free space and in a 13 N s/m curl field; conditions `low` and `high` "
+        "are K*_CNS = 1 and 6 Nm/rad on both joints, `adaptive` the adaptive set-point from 1, `matrix` the "
+        "co-activation solved for K_q = [[6, 2], [2, 6]] Nm/rad, `K*=…` the sweep. The field effect is the largest "
+        "sideways distance between a reach in the field and the same reach in free space (mean over the targets). "
+        f"At that posture {100 * with_pair.fraction:.0f} % of the endpoint stiffness-ellipse shapes on the grid are "
+        f"reachable with all six muscles, {100 * without.fraction:.0f} % without the biarticular pair. An animation "
+        "of one reach: `figures/arm-reach.gif`."
+    )
+    figures = [
+        (Path(folder.name, "arm-reach-paths.png"), "Hand paths of the centre-out reaches, free space and curl field."),
+        (Path(folder.name, "arm-reach-deviation.png"), "Largest sideways deviation against K*_CNS and co-activation."),
+        (Path(folder.name, "arm-reach-ellipses.png"), "Endpoint stiffness ellipses along the paths in the field."),
+        (
+            Path(folder.name, "arm-reachable.png"),
+            "Reachable endpoint ellipse shapes with and without the biarticular pair.",
+        ),
+    ]
+    return Section("A two-joint arm: reaching in a curl field", text, figures, [(header, rows)], _rel(files, base))
+
+
 #: The sections in the report's order: name -> (progress label, function(base, folder)).
 SECTIONS = {
     "curves": ("beyond: muscle curve families", _curve_families),
@@ -263,6 +315,7 @@ SECTIONS = {
     "delay-tolerance": ("beyond: delays the controllers tolerate", _delay_tolerance),
     "fig8-delay": ("beyond: Fig. 8 with a reflex delay", _fig8_delay),
     "delay-map": ("beyond: delay stability map", _delay_map),
+    "arm": ("beyond: two-joint arm reaching", _arm),
 }
 
 

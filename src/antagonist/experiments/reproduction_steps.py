@@ -55,9 +55,10 @@ COSTS = {
     "reference": 6.6,
     "reference:Fig. 3c": 0.9,
     "beyond": 2.0,
-    "beyond:delay-map": 34.0,
+    "beyond:delay-map": 20.0,
     "beyond:delay-agreement": 5.8,
     "beyond:delay-tolerance": 4.9,
+    "beyond:arm": 18.0,
 }
 
 

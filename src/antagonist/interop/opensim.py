@@ -243,16 +243,10 @@ def osim_mapping(source, *, fit: str = "range") -> OsimMapping:
     if fit not in FITS:
         raise ValidationError("fit", f"must be one of {', '.join(FITS)}, got {fit!r}")
     name, plant, tip_mass, alpha0, omega0 = _source(source)
-    # The export maps the paper's muscle (its curves, rigid tendons) onto DeGroote-Fregly
-    # muscles; another family or a compliant tendon would be exported as that, silently.
-    if plant.tendon.model != "rigid":
-        raise ValidationError(
-            "tendon.model", f"the OpenSim export models rigid tendons only (the paper's), got {plant.tendon.model!r}"
-        )
-    if plant.curves != "paper":
-        raise ValidationError(
-            "curves", f"the OpenSim export maps the paper's muscle curves only (curves = 'paper'), got {plant.curves!r}"
-        )
+    for key, value, allowed in (("tendon.model", plant.tendon.model, "rigid"), ("curves", plant.curves, "paper")):
+        if value != allowed:  # else it would be exported as the paper's muscle, silently
+            why = f"the OpenSim export maps the paper's muscle only ({key} = {allowed!r}), got {value!r}"
+            raise ValidationError(key, why)
     j = plant.joint
     r, lo, hi, point_inertia = j.radius, j.alpha_min, j.alpha_max, j.mass * (j.length / 2) ** 2
     if j.mass <= 0 and tip_mass <= 0:
