@@ -35,7 +35,15 @@ from typing import Any
 import numpy as np
 from numba.extending import overload
 
-__all__ = ["DRIVE_KINDS", "DriveKind", "drive_command", "drive_kind", "drive_sample", "register_drive"]
+__all__ = [
+    "DRIVE_KINDS",
+    "DriveKind",
+    "drive_command",
+    "drive_kind",
+    "drive_measures_load",
+    "drive_sample",
+    "register_drive",
+]
 
 
 @dataclass(frozen=True)
@@ -70,6 +78,9 @@ class DriveKind:
     builtin : bool
         True for the package's own kinds, whose compiled engines are cached on disk; the
         engines for other kinds are compiled in memory (:mod:`antagonist.engine.uncached`).
+    measures_load : bool
+        False if ``sample`` never reads ``tau_load``: the engines then pass 0 instead of
+        summing the load torque (12) at every sample (a schedule's samples only record).
     """
 
     name: str
@@ -84,12 +95,14 @@ class DriveKind:
     failure: Callable[[Any, int, float, np.ndarray, np.ndarray], str] | None = None
     switch_times: Callable[[Any], list] = lambda spec: []
     builtin: bool = False
+    measures_load: bool = True
 
 
 #: Registered kinds, by spec type.
 DRIVE_KINDS: dict[type, DriveKind] = {}
 _COMMANDS: dict[type, Callable] = {}
 _SAMPLES: dict[type, Callable] = {}
+_MEASURES: dict[type, bool] = {}
 
 
 def drive_command(drive, t_window, held):  # pragma: no cover - replaced by the overload in compiled code
@@ -109,6 +122,17 @@ def _drive_command(drive, t_window, held):
     return _kind_of(drive, _COMMANDS)
 
 
+def drive_measures_load(drive):  # pragma: no cover - as drive_command
+    raise NotImplementedError("drive_measures_load runs in compiled code only")
+
+
+@overload(drive_measures_load, inline="always")
+def _drive_measures_load(drive):
+    if _kind_of(drive, _MEASURES) is False:
+        return lambda drive: False
+    return lambda drive: True
+
+
 @overload(drive_sample, inline="always")
 def _drive_sample(drive, t, x, tau_load, pc, memory, row, held):
     return _kind_of(drive, _SAMPLES)
@@ -124,6 +148,7 @@ def register_drive(kind: DriveKind, command: Callable, sample: Callable) -> None
     DRIVE_KINDS[kind.spec_type] = kind
     _COMMANDS[kind.record_type] = command
     _SAMPLES[kind.record_type] = sample
+    _MEASURES[kind.record_type] = kind.measures_load
 
 
 def drive_kind(spec) -> DriveKind:
@@ -156,6 +181,7 @@ def _register_builtins() -> None:
         holds=False,
         switch_times=lambda spec: spec.switch_times(),
         builtin=True,
+        measures_load=False,
     )
     controller = DriveKind(
         name="controller",

@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from antagonist._jit import array_kernel, loop_kernel
-from antagonist.engine.drives import drive_command, drive_sample
+from antagonist.engine.drives import drive_command, drive_measures_load, drive_sample
 from antagonist.engine.system import (
     MOTION,
     activation_states_kernel,
@@ -228,7 +228,7 @@ def sample_drive_kernel(t, first, x, held, sc, drive, loads, memory, row):
     At the first sample, the states that start from the first command are set. Returns
     the drive's code (0: carry on).
     """
-    tau = external_torque_kernel(t, t, x[0], x[1], loads, -1)
+    tau = external_torque_kernel(t, t, x[0], x[1], loads, -1) if drive_measures_load(drive) else 0.0
     code = drive_sample(drive, t, x, tau, sc.plant, memory, row, held)
     if first:
         system_start_kernel(x, held, sc)
