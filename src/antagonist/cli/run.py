@@ -13,7 +13,9 @@ def add_parser(subparsers):
         description="Simulate the scenario in a TOML file (format: docs/scenarios.md) or a "
         "shipped scenario by name (e.g. fig3-high). Writes DIR/NAME.csv (every signal, SI "
         "units), DIR/NAME.json (units, solver info, summary) and DIR/NAME.png (alpha(t) and "
-        "K(t)), then prints a summary. DIR is checked before the run; each file is written atomically "
+        "K(t)), then prints a summary. A file with an [arm] table is a two-joint arm scenario (docs/scenarios.md, "
+        "Arm scenarios): its CSV holds the joints, the hand, the six activations and the stiffness, its PNG the "
+        "hand path, q(t) and the activations. DIR is checked before the run; each file is written atomically "
         "(a failed run leaves complete files only, and no DIR if it made DIR and wrote nothing).",
     )
     p.add_argument("scenario", metavar="SCENARIO", help="a scenario TOML file, or the name of a shipped one")
@@ -59,7 +61,14 @@ def command(args) -> int:
         raise ValidationError(
             "--gains", f"unknown gain preset {args.gains!r}; choose one of: {', '.join(GAIN_PRESETS)}"
         )
-    scenario = load_scenario(resolve_file(args.scenario, "scenario"), params=args.params, gains=args.gains)
+    file = resolve_file(args.scenario, "scenario")
+    from antagonist.scenario.arm import is_arm_scenario
+    from antagonist.scenario.toml import read_scenario_file
+
+    data = read_scenario_file(file)
+    if is_arm_scenario(data):
+        return _run_arm(args, data)
+    scenario = load_scenario(file, params=args.params, gains=args.gains)
     # The folder is made and checked writable before the run, and removed again if the
     # run fails before writing into it; each file is written atomically.
     # The run's files are written into a staging folder beside them and moved into place
@@ -87,5 +96,39 @@ def command(args) -> int:
         )
     else:
         print(summary.text())
+        print("  wrote           " + ", ".join(str(p) for p in written))
+    return 0
+
+
+def _run_arm(args, data) -> int:
+    """``antagonist run`` on an arm scenario (a top-level ``[arm]`` table): the same files, the arm's signals."""
+    from antagonist.engine.arm_results import ARM_SUMMARY_UNITS, ArmScenarioResult
+    from antagonist.outputs import output_folder, staged_files
+    from antagonist.scenario.arm import arm_scenario_from_dict
+
+    for option in ("params", "gains"):
+        if getattr(args, option) is not None:
+            raise ValidationError(f"--{option}", "applies to one-joint scenarios; an arm scenario sets its own "
+                                  "([arm.params], [arm.controller] gains)")  # fmt: skip
+    scenario = arm_scenario_from_dict(data)
+    with output_folder(args.out) as out, stdout_to_stderr(args.json), staged_files(out) as stage:
+        result = ArmScenarioResult.of(scenario)
+        name = scenario.name
+        staged = [result.to_csv(stage / f"{name}.csv"), result.write_metadata(stage / f"{name}.json")]
+        if not args.no_figure:
+            from antagonist.viz.arm_run_figure import draw_arm_run
+            from antagonist.viz.canvas import save_figure
+
+            target = scenario.target_hand()
+            fig = draw_arm_run(result.signals(), target=target, title=f"{name} (two-joint arm)")
+            staged += save_figure(fig, stage / f"{name}.png")
+    written = [out / p.name for p in staged]
+    if args.json:
+        from antagonist.engine.arm_results import ARM_SIGNAL_UNITS
+
+        print_json({**result.summary(), "files": [str(p) for p in written], "units": ARM_SUMMARY_UNITS,
+                    "signal_units": ARM_SIGNAL_UNITS})  # fmt: skip
+    else:
+        print(result.summary_text())
         print("  wrote           " + ", ".join(str(p) for p in written))
     return 0
