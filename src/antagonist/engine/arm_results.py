@@ -4,9 +4,10 @@
 scenario's values (nothing else: the same arrays, bit for bit). :class:`ArmScenarioResult`
 holds the run and its signals at the scenario's ``sample_rate``: :data:`ARM_SIGNAL_UNITS`
 names them (the joints' state, the hand, the six activations, the joint stiffness K_q and
-the endpoint stiffness ellipse, the closed form at rest at the instantaneous posture and
-activations), and :meth:`ArmScenarioResult.summary` gives the final hand error and the
-maximum deviation from the straight path.
+the ellipse of the endpoint stiffness K_x = J⁻ᵀ K_q J⁻¹, both the closed form at rest at the
+instantaneous posture and activations, without the hand field's force), and
+:meth:`ArmScenarioResult.summary` gives the final hand error and the maximum deviation from
+the straight path.
 """
 
 from __future__ import annotations
@@ -96,7 +97,7 @@ class ArmScenarioResult:
             self.scenario.controller.options.sample_rate / self.scenario.sample_rate)  # fmt: skip
         q, qdot, act = r.q[::every], r.qdot[::every], np.ascontiguousarray(self.activations()[::every])
         hand = api.arm_hand_position(arm, q)
-        k = api.arm_joint_stiffness(arm, q, act, qdot)
+        k = api.arm_joint_stiffness(arm, q, act)  # at rest, as the endpoint ellipse
         ellipse = stiffness_ellipse(api.arm_endpoint_stiffness(arm, q, act))
         out = {"time": r.t[::every], "q1": q[:, 0], "q2": q[:, 1], "qdot1": qdot[:, 0], "qdot2": qdot[:, 1],
                "hand_x": hand[:, 0], "hand_y": hand[:, 1]}  # fmt: skip

@@ -260,16 +260,16 @@ def _reach(table) -> ArmReach:
     reject_unknown(path, table, ("target", "start", "duration"))
     if "target" not in table:
         raise ValidationError(f"{path}.target", "is required (the hand's offset (dx, dy) [m])")
-    given = _list(table["target"], f"{path}.target", 2)
+    given = _list(table["target"], f"{path}.target", 2, "a list of 2 numbers (dx, dy) [m]")
     target = tuple(check_number(f"{path}.target[{i}]", v, _ANY, "m") for i, v in enumerate(given))
     start = check_number(f"{path}.start", table.get("start", 0.0), Bounds(ge=0.0), "s")
     duration = check_number(f"{path}.duration", table.get("duration", 0.5), Bounds(ge=1e-3, le=100.0), "s")
     return ArmReach(target, start, duration)
 
 
-def _list(value, key: str, n: int) -> list:
+def _list(value, key: str, n: int, what: str = "a list of 2 numbers") -> list:
     if not isinstance(value, list) or len(value) != n:
-        raise ValidationError(key, f"must be a list of {n} numbers, got {value!r}")
+        raise ValidationError(key, f"must be {what}, got {value!r}")
     return value
 
 
@@ -309,8 +309,8 @@ def _field(table, controller):
         raise ValidationError("arm.field", "a hand force field needs the closed loop ([arm.controller])")
     if "matrix" not in table:
         raise ValidationError("arm.field.matrix", "is required (B [N s/m] of the hand force F = B v)")
-    rows = _list(table["matrix"], "arm.field.matrix", 2)
+    rows = _list(table["matrix"], "arm.field.matrix", 2, "a 2 x 2 matrix [[B11, B12], [B21, B22]] [N s/m]")
     b = tuple(tuple(check_number(f"arm.field.matrix[{i}][{j}]", v, Bounds(ge=-1e4, le=1e4), "N s/m")
-                    for j, v in enumerate(_list(row, f"arm.field.matrix[{i}]", 2)))
+                    for j, v in enumerate(_list(row, f"arm.field.matrix[{i}]", 2, "a row of 2 numbers [N s/m]")))
               for i, row in enumerate(rows))  # fmt: skip
     return b
