@@ -61,7 +61,7 @@ def test_shipped_arm_scenarios_read_as_written():
     assert curl.field == CURL
     # the target: 10 cm along +x from the hand at the central posture
     start = api.arm_hand_position(free.arm, np.array(CENTRE))
-    np.testing.assert_allclose(free.target_hand(), [*start, 0.1, 0.0], atol=1e-12)
+    np.testing.assert_allclose(free.target_hand(), start + np.array([0.1, 0.0]), atol=1e-12)
 
 
 def test_one_joint_files_are_not_arm_scenarios():

@@ -6,6 +6,7 @@ import textwrap
 import tomllib
 from collections.abc import Callable
 
+from docs_arm_ref import arm_reference
 from docs_tables import (
     GENERATED_NOTE,
     UNKNOWN,
@@ -238,13 +239,13 @@ def scenario_reference() -> str:
             "string",
             "instead of `a1`, `a2` and `times`: a recorded excitation, a CSV file (header line; columns "
             "`time`, `a1`/`u1`, `a2`/`u2`), relative to the scenario file; each row a knot, interpolated "
-            "linearly unless `interpolation = \"step\"` ([Recorded excitations](../scenarios.md#recorded-excitations))",
+            'linearly unless `interpolation = "step"` ([Recorded excitations](../scenarios.md#recorded-excitations))',
             default="omitted",
         ),
         hand_row(
             "activation.columns",
             "table",
-            "with `file`: other column names for `time`, `a1`, `a2`, e.g. `{ time = \"t\", a1 = \"triceps\" }`",
+            'with `file`: other column names for `time`, `a1`, `a2`, e.g. `{ time = "t", a1 = "triceps" }`',
             default="omitted",
         ),
     ]
@@ -357,6 +358,7 @@ def scenario_reference() -> str:
         )
         out += [f"## [{section}]\n", f"{what} (`{cls.__name__}`).\n", table(rows)]
 
+    out += arm_reference()
     out += [
         "## Shipped scenarios\n",
         'The files in `scenarios/`, each runnable by name (`antagonist run fig7`, `ag.load_scenario("fig7")`).\n',
