@@ -361,7 +361,8 @@ def scenario_reference() -> str:
     out += arm_reference()
     out += [
         "## Shipped scenarios\n",
-        'The files in `scenarios/`, each runnable by name (`antagonist run fig7`, `ag.load_scenario("fig7")`).\n',
+        'The files in `scenarios/`, each runnable by name (`antagonist run fig7`, `ag.load_scenario("fig7")`; '
+        "the `arm-*` files are [arm scenarios](#arm-scenarios), read by `read_arm_scenario`).\n",
         shipped("scenario"),
     ]
     return "\n".join(out)
