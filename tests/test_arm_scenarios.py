@@ -289,3 +289,15 @@ def test_bad_arm_input_is_one_line_and_writes_nothing(tmp_path, capsys, text, ar
     err = capsys.readouterr().err.strip()
     assert err == f"antagonist run: error: {message}"
     assert not out.exists()
+
+
+def test_a_diverging_arm_run_exits_1_and_writes_nothing(tmp_path, capsys):
+    path = tmp_path / "diverges.toml"
+    path.write_text("duration = 0.5\n[arm.controller]\nstiffness = 1e6\n")  # K*_CNS far beyond the arm's range
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out)]) == 1
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("antagonist run: error: the run diverged at t = 0.0000 s: a_K = ")
+    assert "\n" not in err
+    assert "exceeds 1000 in magnitude" in err
+    assert not out.exists()
