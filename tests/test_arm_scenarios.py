@@ -301,3 +301,44 @@ def test_a_diverging_arm_run_exits_1_and_writes_nothing(tmp_path, capsys):
     assert "\n" not in err
     assert "exceeds 1000 in magnitude" in err
     assert not out.exists()
+
+
+def test_matrix_mode_and_a_sampled_joint_reference_are_read():
+    schedule = {"t": [0.0, 0.1], "a": [[0.1, 0.1, 0.1, 0.1, 0.05, 0.05], [0.2, 0.2, 0.2, 0.2, 0.1, 0.1]]}
+    reference = {"t": [0.0, 0.3], "q": [[0.7, 1.5], [0.8, 1.4]]}
+    ctl = {"mode": "matrix", "stiffness": [6.0, 5.0], "coactivation": schedule, "reference": reference}
+    sc = arm_scenario_from_dict({"duration": 0.3, "arm": {"controller": ctl}, "output": {"sample_rate": 100.0}})
+    c = sc.controller
+    assert c.mode == "matrix"
+    assert c.coactivation.table().tolist() == [
+        [0.0, 0.1, 0.1, 0.1, 0.1, 0.05, 0.05],
+        [0.1, 0.2, 0.2, 0.2, 0.2, 0.1, 0.1],
+    ]
+    assert c.trajectory.table().tolist() == [[0.0, 0.7, 1.5, 0.0, 0.0], [0.3, 0.8, 1.4, 0.0, 0.0]]
+    assert [r.pieces[0].value for r in c.stiffness] == [6.0, 5.0]
+    assert sc.reach is None
+    np.testing.assert_allclose(sc.target_hand(), api.arm_hand_position(sc.arm, np.array([0.8, 1.4])))
+    signals = ArmScenarioResult.of(sc).signals()
+    assert signals["time"].tolist() == pytest.approx([0.01 * i for i in range(30)])
+
+
+@pytest.mark.parametrize(
+    ("controller", "message"),
+    [
+        ({"reference": {"t": [0.1, 0.3], "q": [[0.7, 1.5], [0.8, 1.5]]}},
+         "arm.controller.reference.t: must start at 0 s and increase strictly"),
+        ({"reference": {"t": [0.0, 0.3], "q": [[0.7, 1.5]]}},
+         "arm.controller.reference.q: must have shape (2, 2), got (1, 2)"),
+        ({"reference": {"q": [[0.7, 1.5]]}},
+         "arm.controller.reference.t: is required (sample times [s] and postures [rad])"),
+        ({"mode": "matrix", "coactivation": {"t": [0.0], "a": [[1.5] * 6]}},
+         "arm.controller.coactivation.a: must lie in [0, 1]"),
+        ({"mode": "matrix", "coactivation": {"t": [0.0], "a": [[0.5] * 5]}},
+         "arm.controller.coactivation.a: must have shape (1, 6), got (1, 5)"),
+        ({"feed_forward_origin": [0.1]}, "arm.controller.feed_forward_origin: must hold 2 entries (shoulder, elbow)"),
+    ],
+)  # fmt: skip
+def test_controller_table_refusals(controller, message):
+    with pytest.raises(ag.ValidationError) as info:
+        arm_scenario_from_dict({"duration": 1.0, "arm": {"controller": {"stiffness": 1.0, **controller}}})
+    assert str(info.value) == message
