@@ -342,3 +342,10 @@ def test_controller_table_refusals(controller, message):
     with pytest.raises(ag.ValidationError) as info:
         arm_scenario_from_dict({"duration": 1.0, "arm": {"controller": {"stiffness": 1.0, **controller}}})
     assert str(info.value) == message
+
+
+def test_the_one_joint_readers_say_an_arm_file_is_an_arm_scenario(tmp_path, capsys):
+    with pytest.raises(ag.ValidationError, match=r"^arm: this is an arm scenario \(a top-level \[arm\] table\)"):
+        ag.load_scenario("arm-reach")
+    assert main(["stability", "arm-reach"]) == 2
+    assert capsys.readouterr().err.startswith("antagonist stability: error: arm: this is an arm scenario")

@@ -137,6 +137,9 @@ def scenario_from_dict(data: dict[str, Any]) -> Scenario:
     require_table("", data)
     check_tree(data)  # data from Python, not only from a file: no recursion on hostile nesting
     _check_schema(data)
+    if "arm" in data:  # say what the file is, not that `arm` is an unknown key
+        raise ValidationError("arm", "this is an arm scenario (a top-level [arm] table); `antagonist run` runs it, "
+                              "antagonist.scenario.arm.read_arm_scenario reads it")  # fmt: skip
     reject_unknown("", data, _TOP_KEYS)
     if "duration" not in data:
         raise ValidationError("duration", "is required (length of the run [s])")
