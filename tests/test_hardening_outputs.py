@@ -748,7 +748,12 @@ def test_negative_numbers_in_any_notation_are_values_not_options(capsys, value):
 @pytest.mark.parametrize(
     ("scenario", "options", "fragment"),
     [
-        ("fig3-hihg", [], "scenario: no shipped scenario named 'fig3-hihg'; shipped: arm-reach, arm-reach-curl, delay-probe, fig3-high,"),
+        (
+            "fig3-hihg",
+            [],
+            "scenario: no shipped scenario named 'fig3-hihg'; "
+            "shipped: arm-reach, arm-reach-curl, delay-probe, fig3-high,",
+        ),
         ("Fig7", [], "scenario: no shipped scenario named 'Fig7'"),
         ("", [], "SCENARIO: must name a scenario file or a shipped scenario, got ''"),
         ("missing.toml", [], "missing.toml: scenario file not found"),
