@@ -211,14 +211,22 @@ def interval_steps_kernel(t, h, m, t_window, x, command, sc, loads):
 @array_kernel
 def active_loads_kernel(t_window, loads, active):
     """The rows of the load table active at ``t_window``, in order, copied into ``active``:
-    the table a grid interval sees (returned as a view of ``active``)."""
+    the table a grid interval sees (returned as a view of ``active``), and the first time
+    after ``t_window`` at which a row starts or ends (inf if none): until then the same
+    rows are active, so the engine copies them again only there."""
     n = 0
+    change = np.inf
     for k in range(loads.shape[0]):
-        if loads[k, 1] <= t_window < loads[k, 2]:
+        start, end = loads[k, 1], loads[k, 2]
+        if start <= t_window < end:
             for c in range(loads.shape[1]):
                 active[n, c] = loads[k, c]
             n += 1
-    return active[:n]
+        if t_window < start < change:
+            change = start
+        elif t_window < end < change:
+            change = end
+    return active[:n], change
 
 
 @array_kernel
@@ -251,6 +259,7 @@ def run_fixed_step_kernel(run, x, memory, states, excitations, control, fail):
     n_states = x.shape[0]
     held = np.zeros(2)
     active = np.empty_like(loads)
+    table, change = active[:0], -np.inf  # the active rows, valid until t_window reaches change
     n = grid.size
     for i in range(n):
         t = grid[i]
@@ -277,7 +286,9 @@ def run_fixed_step_kernel(run, x, memory, states, excitations, control, fail):
         for j in range(n_states):  # the last state known to be in bounds, for the message
             fail[2 + n_states + j] = x[j]
         command = drive_command(drive, t_window, held)  # the drive's command over this interval
-        interval_steps_kernel(t, h, m, t_window, x, command, sc, active_loads_kernel(t_window, loads, active))
+        if t_window >= change:
+            table, change = active_loads_kernel(t_window, loads, active)
+        interval_steps_kernel(t, h, m, t_window, x, command, sc, table)
         inside = True
         for j in range(n_states):  # NaN compares false: it fails too
             inside &= (lower[j] <= x[j]) & (x[j] <= upper[j]) & np.isfinite(x[j])
