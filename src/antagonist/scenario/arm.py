@@ -302,13 +302,18 @@ def _schedule(value, path: str) -> CoactivationSchedule:
 
 
 def _field(table, controller):
-    """``[arm.field] matrix = [[B11, B12], [B21, B22]]`` [N s/m], closed loop only."""
+    """``[arm.field] matrix = [[B11, B12], [B21, B22]]`` [N s/m], or ``curl = b`` [N s/m] for the
+    curl field B = [[0, b], [-b, 0]] (a sweep's one-number axis over the field); closed loop only."""
     require_table("arm.field", table)
-    reject_unknown("arm.field", table, ("matrix",))
+    reject_unknown("arm.field", table, ("matrix", "curl"))
     if controller is None:
         raise ValidationError("arm.field", "a hand force field needs the closed loop ([arm.controller])")
-    if "matrix" not in table:
-        raise ValidationError("arm.field.matrix", "is required (B [N s/m] of the hand force F = B v)")
+    if ("matrix" in table) == ("curl" in table):
+        raise ValidationError("arm.field.matrix", "give exactly one of matrix (B [N s/m] of the hand force "
+                              "F = B v) and curl (b [N s/m] of B = [[0, b], [-b, 0]])")  # fmt: skip
+    if "curl" in table:
+        b = check_number("arm.field.curl", table["curl"], Bounds(ge=-1e4, le=1e4), "N s/m")
+        return ((0.0, b), (-b, 0.0))
     rows = _list(table["matrix"], "arm.field.matrix", 2, "a 2 x 2 matrix [[B11, B12], [B21, B22]] [N s/m]")
     b = tuple(tuple(check_number(f"arm.field.matrix[{i}][{j}]", v, Bounds(ge=-1e4, le=1e4), "N s/m")
                     for j, v in enumerate(_list(row, f"arm.field.matrix[{i}]", 2, "a row of 2 numbers [N s/m]")))

@@ -171,6 +171,26 @@ def stiffness_range(ds, spec):
     return fig
 
 
+def arm_coactivation(ds, spec):
+    """The arm reach's maximum deviation and final hand error against K*_CNS, per curl field."""
+    fig, axes = subplots(2, 1, sharex=True, figsize=(7.0, 6.0), constrained_layout=True)
+    k = ds["stiffness"].values
+    for i, b in enumerate(ds["field"].values):
+        sel = ds.sel(field=b)
+        label = "free space (b = 0)" if b == 0 else f"curl field b = {b:g} N s/m"
+        axes[0].plot(k, sel["max_deviation"].values * 1e3, "o-", color=f"C{i}", ms=4, label=label)
+        axes[1].plot(k, sel["final_hand_error"].values * 1e3, "o-", color=f"C{i}", ms=4, label=label)
+    axes[0].set_ylabel("max deviation from the\nstraight path [mm]")
+    axes[1].set_ylabel("final hand error [mm]")
+    axes[1].set_xlabel("K*_CNS of both joints [Nm/rad]")
+    for ax in axes:
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+    fig.suptitle("Two-joint arm, 10 cm reach: co-activation against the curl field", fontsize=10)
+    _caption(fig, ds, "B = [[0, b], [-b, 0]] acts on the hand (F = B v).")
+    return fig
+
+
 SWEEP_FIGURES = {
     "adaptive-frequency": SweepFigure(
         adaptive_frequency, ("frequency", "amplitude"), ("peak_k_star", "mean_k_star", "rms_error_under_load")
@@ -189,6 +209,7 @@ SWEEP_FIGURES = {
     "stiffness-range": SweepFigure(
         stiffness_range, ("alpha_star", "load_force"), ("k_min_reachable", "k_max_reachable")
     ),
+    "arm-coactivation": SweepFigure(arm_coactivation, ("stiffness", "field"), ("max_deviation", "final_hand_error")),
     "delay-stability": SweepFigure(
         delay_stability_map, ("stiffness", "delay", "k_comp"), ("delay_spectral_radius", "pulse_response_ratio")
     ),

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from antagonist._version import __version__
-from antagonist.analysis.metrics import METRICS
+from antagonist.analysis.arm_metrics import metric_registry
 from antagonist.experiments.sweep.spec import SweepSpec
 from antagonist.outputs import atomic_path, write_text
 from antagonist.viz.plotting import save_figure
@@ -25,7 +25,7 @@ def assemble(spec: SweepSpec, results: list[dict]):
     shape, dims = spec.shape, spec.dims
     data = {}
     for k, m in enumerate(spec.metrics):
-        metric = METRICS[m.metric]
+        metric = metric_registry(spec.kind)[m.metric]
         attrs = {"units": metric.unit, "description": metric.description, "metric": m.metric}
         if m.window is not None:
             attrs["window"] = f"[{m.window[0]:g}, {m.window[1]:g}] s"

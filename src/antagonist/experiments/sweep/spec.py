@@ -22,12 +22,14 @@ from typing import Any
 import numpy as np
 
 from antagonist._version import __version__
-from antagonist.analysis.metrics import METRICS
+from antagonist.analysis.arm_metrics import metric_registry
 from antagonist.control.controller import ControllerSpec
 from antagonist.errors import ValidationError
+from antagonist.experiments.sweep.values import generated
 from antagonist.keypaths import brief, check_overlaps
+from antagonist.scenario.arm import is_arm_scenario
 from antagonist.scenario.bundled import resolve_file
-from antagonist.scenario.core import flatten_keys, read_scenario_file, scenario_from_dict, with_changes
+from antagonist.scenario.core import flatten_keys, read_scenario_file, with_changes
 from antagonist.scenario.tables import FILE_NAME_RULE, check_file_name, check_identifier, check_text, read_toml
 from antagonist.viz.sweep_figures import SWEEP_FIGURES
 
@@ -75,6 +77,7 @@ class SweepSpec:
     seed: int = 0
     figure: str | None = None
     changes: dict = field(default_factory=dict)
+    kind: str = "joint"  # "arm": the base is an arm scenario (ARM_METRICS, arm runs)
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -124,7 +127,7 @@ class SweepSpec:
 
     @property
     def simulated(self) -> bool:
-        return any(not METRICS[m.metric].static for m in self.metrics)
+        return any(not metric_registry(self.kind)[m.metric].static for m in self.metrics)
 
 
 # ------------------------------------------------------------------------------ loading
@@ -154,6 +157,7 @@ def sweep_from_dict(
             raise ValidationError(brief(key), "unknown key; expected one of: axes, set, sweep")
     from antagonist.experiments.sweep.tasks import (  # tasks imports this module
         base_or_set,
+        builder,
         check_axis_paths,
         check_windows,
     )
@@ -175,14 +179,16 @@ def sweep_from_dict(
     base = read_scenario_file(base_file)
     if isinstance(base, dict) and ("sweep" in base or "axes" in base):
         raise ValidationError("sweep.base", f"{brief(repr(base_source))} is a sweep file, not a scenario file")
+    kind = "arm" if is_arm_scenario(base) else "joint"
+    build, registry = builder(kind), metric_registry(kind)
     changes = data.get("set", {})
     if not isinstance(changes, dict):
         raise ValidationError("set", f"must be a table of key paths, got {brief(repr(changes))}")
     try:
         changes = flatten_keys(changes)
-        base_scenario = scenario_from_dict(with_changes(base, changes))
+        base_scenario = build(with_changes(base, changes))
     except ValidationError as err:
-        raise base_or_set(err, base, changes, base_file) from None
+        raise base_or_set(err, base, changes, base_file, build) from None
 
     mode = head.get("mode", "grid")
     if mode not in ("grid", "zip"):
@@ -197,8 +203,8 @@ def sweep_from_dict(
 
     metrics_data = head.get("metrics")
     if not isinstance(metrics_data, list) or not metrics_data or len(metrics_data) > MAX_METRICS:
-        raise ValidationError("sweep.metrics", f"must list 1 to {MAX_METRICS} metrics; known: {', '.join(METRICS)}")
-    metrics = tuple(_metric(i, m, window, base_scenario) for i, m in enumerate(metrics_data))
+        raise ValidationError("sweep.metrics", f"must list 1 to {MAX_METRICS} metrics; known: {', '.join(registry)}")
+    metrics = tuple(_metric(i, m, window, base_scenario, registry) for i, m in enumerate(metrics_data))
     if len({m.name for m in metrics}) != len(metrics):
         raise ValidationError("sweep.metrics", "metric names must differ (give repeated metrics a 'name')")
     axes_data = data.get("axes")
@@ -222,7 +228,7 @@ def sweep_from_dict(
     for i, axis in enumerate(axes):
         if axis.name in [m.name for m in metrics]:
             raise ValidationError(f"axes[{i}].name", f"{axis.name!r} is also a metric's name; names must differ")
-        check_axis_paths(i, axis, base, changes)
+        check_axis_paths(i, axis, base, changes, build)
 
     check_windows(metrics, metrics_data, base_scenario.duration, axes)
 
@@ -233,7 +239,8 @@ def sweep_from_dict(
         )
     if figure is not None:
         _check_figure_needs(SWEEP_FIGURES[figure], figure, mode, names, [m.name for m in metrics])
-    return SweepSpec(name, description, base, base_source, tuple(axes), mode, metrics, chunk, seed, figure, changes)
+    return SweepSpec(name, description, base, base_source, tuple(axes), mode, metrics, chunk, seed, figure, changes,
+                     kind)  # fmt: skip
 
 
 def _name(value, default: str) -> str:
@@ -320,7 +327,7 @@ def _axis(i: int, table, rng, room: int, max_points: int) -> Axis:
             if isinstance(v, str):
                 check_text(f"{key}.values[{j}]", v, 200)
     else:
-        values = _generated(f"{key}.{src}", table[src], src, rng, room, too_many)
+        values = generated(f"{key}.{src}", table[src], src, rng, room, too_many)
     values = tuple(float(v) if isinstance(v, int | float) else v for v in values)
     default = paths[0].replace("[", "_").replace("]", "").split(".")[-1]
     name = _identifier(f"{key}.name", table.get("name", default))
@@ -328,47 +335,7 @@ def _axis(i: int, table, rng, room: int, max_points: int) -> Axis:
     return Axis(name=name, paths=tuple(paths), values=values, unit=unit)
 
 
-def _generated(key, spec, kind, rng, room: int, too_many: str) -> np.ndarray:
-    if not isinstance(spec, dict):
-        raise ValidationError(key, f"must be a table, got {brief(repr(spec))}")
-    lo_key, hi_key, count = ("start", "stop", "num") if kind == "range" else ("low", "high", "n")
-    known = {lo_key, hi_key, count, "scale"}
-    for k in spec:
-        if k not in known:
-            raise ValidationError(f"{key}.{k}", f"unknown key; expected one of: {', '.join(sorted(known))}")
-    for k in (lo_key, hi_key, count):
-        if k not in spec:
-            raise ValidationError(f"{key}.{k}", "is required")
-    n = spec[count]
-    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-        raise ValidationError(
-            f"{key}.{count}", f"must be an integer >= 1 (the axis would be empty otherwise), got {brief(repr(n))}"
-        )
-    if n > room:
-        raise ValidationError(f"{key}.{count}", f"is {n:,}: {too_many}")
-    lo, hi = spec[lo_key], spec[hi_key]
-    for k, v in ((lo_key, lo), (hi_key, hi)):
-        if not _finite(v):
-            raise ValidationError(f"{key}.{k}", f"must be a finite number, got {brief(repr(v))}")
-    scale = spec.get("scale", "linear")
-    if scale not in ("linear", "log"):
-        raise ValidationError(f"{key}.scale", f"must be 'linear' or 'log', got {brief(repr(scale))}")
-    if kind == "random" and not lo < hi:
-        raise ValidationError(f"{key}.{lo_key}", f"must be below {hi_key}, got {lo_key} = {lo!r}, {hi_key} = {hi!r}")
-    if scale == "log" and (lo <= 0 or hi <= 0):
-        raise ValidationError(f"{key}.{lo_key}", "a log scale needs positive bounds")
-    with np.errstate(all="ignore"):
-        if kind == "range":
-            values = np.geomspace(lo, hi, n) if scale == "log" else np.linspace(lo, hi, n)
-        else:
-            u = rng.random(n)
-            values = np.exp(np.log(lo) + u * (np.log(hi) - np.log(lo))) if scale == "log" else lo + u * (hi - lo)
-    if not np.all(np.isfinite(values)):  # e.g. linspace(-1e308, 1e308): the step overflows
-        raise ValidationError(key, f"gives values that are not finite (from {lo!r} to {hi!r})")
-    return values
-
-
-def _metric(i: int, item, default_window, base_scenario) -> MetricSpec:
+def _metric(i: int, item, default_window, base_scenario, registry) -> MetricSpec:
     key = f"sweep.metrics[{i}]"
     if isinstance(item, str):
         item = {"metric": item}
@@ -382,12 +349,12 @@ def _metric(i: int, item, default_window, base_scenario) -> MetricSpec:
     name = item["metric"]
     if not isinstance(name, str):
         raise ValidationError(f"{key}.metric", f"must be a metric's name (a string), got {brief(repr(name))}")
-    if name not in METRICS:
-        raise ValidationError(key, f"unknown metric {brief(repr(name))}; known: {', '.join(METRICS)}")
-    metric = METRICS[name]
+    if name not in registry:
+        raise ValidationError(key, f"unknown metric {brief(repr(name))}; known: {', '.join(registry)}")
+    metric = registry[name]
     if metric.closed_loop_only and not isinstance(base_scenario.activation, ControllerSpec):
         raise ValidationError(key, f"{name} needs a closed-loop base scenario (one with [controller])")
-    act = base_scenario.activation
+    act = getattr(base_scenario, "activation", None)  # None: an ArmScenario (no such arm metrics)
     if metric.open_loop_only and (
         isinstance(act, ControllerSpec) or not act.is_constant or base_scenario.alpha_star is None
     ):
@@ -395,5 +362,8 @@ def _metric(i: int, item, default_window, base_scenario) -> MetricSpec:
             key, f"{name} needs an open-loop base scenario with constant activations and alpha_star (a linearisation)"
         )
     window = _window(item.get("window"), f"{key}.window") or default_window
+    if window is not None and act is None:
+        raise ValidationError(f"{key}.window" if "window" in item else "sweep.window",
+                              "arm metrics take the whole run; leave out the window")  # fmt: skip
     out = _identifier(f"{key}.name", item.get("name", name))
     return MetricSpec(name=out, metric=name, window=None if metric.static else window)

@@ -11,13 +11,20 @@ from pathlib import Path
 
 import numpy as np
 
+from antagonist.analysis.arm_metrics import ARM_METRICS
 from antagonist.analysis.metrics import METRICS, RunView
 from antagonist.control.controller import ControllerSpec
 from antagonist.errors import ValidationError
 from antagonist.experiments.sweep.spec import SweepSpec
+from antagonist.scenario.arm import arm_scenario_from_dict
 from antagonist.scenario.core import scenario_from_dict, with_changes
 
-__all__ = ["base_or_set", "check_axis_paths", "check_windows", "run_task"]
+__all__ = ["base_or_set", "builder", "check_axis_paths", "check_windows", "run_task"]
+
+
+def builder(kind: str):
+    """How a point's TOML data becomes a scenario: the arm's reader or the one joint's."""
+    return arm_scenario_from_dict if kind == "arm" else scenario_from_dict
 
 
 def run_task(spec: SweepSpec, index: int, points: list[dict]) -> dict:
@@ -25,6 +32,8 @@ def run_task(spec: SweepSpec, index: int, points: list[dict]) -> dict:
 
     Top-level and picklable: local worker processes and Dask workers call it alike.
     """
+    if spec.kind == "arm":
+        return _run_arm_task(spec, index, points)
     n_metrics = len(spec.metrics)
     values = np.full((len(points), n_metrics), np.nan)
     errors = [""] * len(points)
@@ -64,12 +73,36 @@ def run_task(spec: SweepSpec, index: int, points: list[dict]) -> dict:
     return {"index": index, "values": values.tolist(), "errors": errors}
 
 
-def check_axis_paths(i: int, axis, base: dict, changes: dict):
+def _run_arm_task(spec: SweepSpec, index: int, points: list[dict]) -> dict:
+    """:func:`run_task` for an arm base: each point read and run alone (the summary's values, bit for bit)."""
+    from antagonist.engine.arm_results import ArmScenarioResult
+
+    values = np.full((len(points), len(spec.metrics)), np.nan)
+    errors = [""] * len(points)
+    for j, changes in enumerate(points):
+        try:
+            sc = arm_scenario_from_dict(with_changes(spec.base, {**spec.changes, **changes}))
+        except ValidationError as err:
+            errors[j] = f"invalid point: {err}"
+            continue
+        try:
+            result = ArmScenarioResult.of(sc)
+        except (ValidationError, ArithmeticError, RuntimeError) as err:
+            errors[j] = f"the run failed: {err}"
+            continue
+        if not (np.all(np.isfinite(result.run.q)) and np.all(np.isfinite(result.run.qdot))):
+            errors[j] = "the run diverged (non-finite joint state)"
+            continue
+        values[j] = [ARM_METRICS[m.metric].compute(result) for m in spec.metrics]
+    return {"index": index, "values": values.tolist(), "errors": errors}
+
+
+def check_axis_paths(i: int, axis, base: dict, changes: dict, build=scenario_from_dict):
     """A key path that no value can set is a malformed sweep; single bad values are point failures."""
     first_error = None
     for value in axis.values[: min(len(axis.values), 8)]:
         try:
-            scenario_from_dict(with_changes(base, {**changes, **dict.fromkeys(axis.paths, value)}))
+            build(with_changes(base, {**changes, **dict.fromkeys(axis.paths, value)}))
             return
         except ValidationError as err:
             first_error = first_error or err
@@ -93,10 +126,12 @@ def check_windows(metrics, items: list, duration: float, axes):
         )
 
 
-def base_or_set(err: ValidationError, base: dict, changes: dict, base_file) -> ValidationError:
+def base_or_set(
+    err: ValidationError, base: dict, changes: dict, base_file, build=scenario_from_dict
+) -> ValidationError:
     """``err`` of the base with ``[set]``, blamed on the base file if the base alone fails so."""
     try:
-        scenario_from_dict(base)
+        build(base)
     except ValidationError as alone:
         if not changes or alone.key == err.key:
             return ValidationError(f"base ({Path(base_file).name}): {err.key}", err.message)
