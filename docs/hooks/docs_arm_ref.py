@@ -99,7 +99,9 @@ def arm_reference() -> list[str]:
                      accepted_keys(_probe({"duration": 1.0, "arm": {"controller": reach}}),
                                    f"arm.controller.reach.{UNKNOWN}"))  # fmt: skip
     field = [hand_row("arm.field.matrix", "2 x 2 matrix", "B of the hand force F = B v, e.g. the curl field "
-                      "[[0, 13], [-13, 0]]", unit="N s/m", allowed_="entries in [-10000, 10000]")]  # fmt: skip
+                      "[[0, 13], [-13, 0]]; or curl", unit="N s/m", allowed_="entries in [-10000, 10000]"),
+             hand_row("arm.field.curl", "number", "b of the curl field B = [[0, b], [-b, 0]] (instead of matrix; "
+                      "one number, for a sweep's axis)", unit="N s/m", allowed_="[-10000, 10000]")]  # fmt: skip
     _check("[arm.field]", field, {**_BASE, "arm": {**_BASE["arm"], "field": {UNKNOWN: 1}}}, f"arm.field.{UNKNOWN}")
     check_documented("an arm scenario's [output]", ["sample_rate"],
                      accepted_keys(_probe({**_BASE, "output": {UNKNOWN: 1}}), f"output.{UNKNOWN}"))  # fmt: skip

@@ -193,6 +193,11 @@ def sweep_reference() -> str:
         f"| {kind(m)} |\n"
         for m in METRICS.values()
     )
+    from antagonist.analysis.arm_metrics import ARM_METRICS
+
+    arm_metrics = "| metric | unit | description |\n|---|---|---|\n" + "".join(
+        f"| `{m.name}` | {md(m.unit or '-')} | {md(m.description)} |\n" for m in ARM_METRICS.values()
+    )
     figures = "| figure | a grid over exactly | needs the metrics |\n|---|---|---|\n" + "".join(
         f"| `{name}` | {', '.join(code(a) for a in f.axes)} | {', '.join(code(m) for m in f.metrics)} |\n"
         for name, f in SWEEP_FIGURES.items()
@@ -225,6 +230,10 @@ def sweep_reference() -> str:
         "Every run of a sweep is reduced to these numbers (`antagonist.analysis.metrics.METRICS`). "
         "Deviation means the controller's error e in closed loop, α − α\\* in open loop.\n",
         metrics,
+        "### Arm metrics\n",
+        "A sweep whose base is an arm scenario (one with `[arm]`) computes these instead, from the "
+        "whole run (`antagonist.analysis.arm_metrics.ARM_METRICS`; no windows).\n",
+        arm_metrics,
         "## Built-in figures\n",
         "A sweep naming a `figure` must meet its needs, or it is refused when it is read.\n",
         figures,
