@@ -175,7 +175,7 @@ REFUSALS = [
      "arm.field.matrix: must be a 2 x 2 matrix [[B11, B12], [B21, B22]] [N s/m], got [[0.0, 1.0]]"),
     ({"arm.field.matrix": [[0.0, 1.0], [1.0, 2e4]]}, (),
      "arm.field.matrix[1][1]: must be in [-10000, 10000] [N s/m], got 20000"),
-    ({"arm.field.foo": 1}, (), "arm.field.foo: unknown key; expected one of: matrix"),
+    ({"arm.field.foo": 1}, (), "arm.field.foo: unknown key; expected one of: matrix, curl"),
     ({"output.sample_rate": 300.0}, (),
      "output.sample_rate: must divide the controller's sample rate 1000 Hz, got 300"),
     ({"output.sample_rate": 2000.0}, (), "output.sample_rate: must be in (0, 1000] [Hz], got 2000"),
