@@ -17,7 +17,10 @@ The parts: :mod:`~antagonist.experiments.sweep.spec` (the file, validated),
 :mod:`~antagonist.experiments.sweep.tasks` (one chunk of points run),
 :mod:`~antagonist.experiments.sweep.checkpoints`, :mod:`~antagonist.experiments.sweep.executors`
 (local processes, Dask), :mod:`~antagonist.experiments.sweep.dataset` (assembly and files) and
-:mod:`~antagonist.experiments.sweep.runner` (:func:`run_sweep`). The figures are drawn by
+:mod:`~antagonist.experiments.sweep.runner` (:func:`run_sweep`), with
+:mod:`~antagonist.experiments.sweep.values` (an axis's ``range`` and ``random`` values). A
+sweep over an arm scenario (a base with ``[arm]``) is the same sweep with arm runs and the
+arm metrics (:mod:`antagonist.analysis.arm_metrics`). The figures are drawn by
 :mod:`antagonist.viz.sweep_figures`. The command line looks :func:`run_sweep` up here at
 call time.
 """
