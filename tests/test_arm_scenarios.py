@@ -349,3 +349,17 @@ def test_the_one_joint_readers_say_an_arm_file_is_an_arm_scenario(tmp_path, caps
         ag.load_scenario("arm-reach")
     assert main(["stability", "arm-reach"]) == 2
     assert capsys.readouterr().err.startswith("antagonist stability: error: arm: this is an arm scenario")
+
+
+@pytest.mark.parametrize(("stiffness", "key"), [(-2.0, "[0]"), ([3.0, 0.0], "[1]")])
+def test_a_stiffness_reference_must_stay_positive(stiffness, key):
+    """K*_CNS divides the compliant offset (12), as in the one-joint controller."""
+    from antagonist.scenario.arm import arm_scenario_from_dict
+    from antagonist.scenario.toml import read_scenario_file
+
+    data = read_scenario_file(ag.bundled_scenario("arm-reach"))
+    data["arm"]["controller"]["stiffness"] = stiffness
+    with pytest.raises(ag.ValidationError) as err:
+        arm_scenario_from_dict(data)
+    assert err.value.key == f"arm.controller.stiffness{key}"
+    assert "must stay > 0 [Nm/rad] over the run" in err.value.message

@@ -45,6 +45,7 @@ from antagonist.model.arm.parameters import MUSCLE_NAMES, ArmParams
 from antagonist.model.parameters import replace_path
 from antagonist.scenario.bundled import resolve_file
 from antagonist.scenario.controller_table import _reference
+from antagonist.scenario.model import check_stiffness_stays_positive
 from antagonist.scenario.tables import check_file_name, check_text, construct, reject_unknown, require_table
 from antagonist.scenario.toml import SCHEMA_VERSION, read_scenario_file
 from antagonist.validation import Bounds, check_number
@@ -140,6 +141,8 @@ def arm_scenario_from_dict(data: dict[str, Any]) -> ArmScenario:
         activations = _activations(table["activation"])
     else:
         controller, reach = _controller(arm, q0, table["controller"])
+        for j, reference in enumerate(controller.stiffness):
+            check_stiffness_stays_positive(reference, duration, f"arm.controller.stiffness[{j}]")
     field = _field(table["field"], controller) if "field" in table else None
     output = data.get("output", {})
     require_table("output", output)

@@ -43,6 +43,19 @@ MIN_DURATION = 1e-6
 _NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]*")
 
 
+def check_stiffness_stays_positive(reference, duration: float, key: str) -> None:
+    """K*_CNS divides the offset (12): it must stay positive over the run. A piece's lowest
+    value is at least value − |amplitude| + min(0, slope · its length)."""
+    pieces = reference.pieces
+    for i, p in enumerate(pieces):
+        end = pieces[i + 1].start if i + 1 < len(pieces) else duration
+        low = p.value - abs(p.amplitude) + min(0.0, p.slope * max(0.0, end - p.start))
+        if low <= 0:
+            raise ValidationError(
+                key, f"must stay > 0 [Nm/rad] over the run; piece {i} (from t = {p.start:g} s) can reach {low:g}"
+            )
+
+
 @dataclass(frozen=True)
 class InitialState(Validated):
     """State at t = 0.
@@ -292,17 +305,7 @@ class Scenario(Validated):
                 f"must divide the controller's rate {rate:g} Hz "
                 f"(closed-loop runs record every n-th sample), got {self.output.sample_rate:g}",
             )
-        # K*_CNS divides the offset (12): it must stay positive. A piece's lowest value is at
-        # least value − |amplitude| + min(0, slope · its length).
-        pieces = spec.stiffness.pieces
-        for i, p in enumerate(pieces):
-            end = pieces[i + 1].start if i + 1 < len(pieces) else self.duration
-            low = p.value - abs(p.amplitude) + min(0.0, p.slope * max(0.0, end - p.start))
-            if low <= 0:
-                raise ValidationError(
-                    "controller.stiffness",
-                    f"must stay > 0 [Nm/rad] over the run; piece {i} (from t = {p.start:g} s) can reach {low:g}",
-                )
+        check_stiffness_stays_positive(spec.stiffness, self.duration, "controller.stiffness")
 
     @property
     def resolved(self) -> bool:
