@@ -43,6 +43,7 @@ from antagonist.control.kernels import (
     window_kernel,
     windup_kernel,
 )
+from antagonist.inputs.schedule import knot_index_kernel
 from antagonist.model.arm.stiffness import joint_stiffness_kernel
 
 __all__ = [
@@ -89,13 +90,8 @@ def sampled_kernel(t, table, col):
         return table[0, col]
     if t >= table[n - 1, 0]:
         return table[n - 1, col]
-    lo, hi = 0, n - 1
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if table[mid, 0] <= t:
-            lo = mid
-        else:
-            hi = mid
+    lo = knot_index_kernel(t, table)
+    hi = lo + 1
     s = (t - table[lo, 0]) / (table[hi, 0] - table[lo, 0])
     return table[lo, col] + s * (table[hi, col] - table[lo, col])
 

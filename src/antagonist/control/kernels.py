@@ -41,6 +41,7 @@ from __future__ import annotations
 import math
 
 from antagonist._jit import array_kernel, kernel, loop_kernel
+from antagonist.inputs.schedule import knot_index_kernel
 from antagonist.model.joint import joint_stiffness_kernel
 
 __all__ = [
@@ -72,9 +73,7 @@ __all__ = [
 @array_kernel
 def reference_kernel(t, table):
     """A piecewise reference (:class:`Reference`) at time t."""
-    i = 0
-    while i + 1 < table.shape[0] and table[i + 1, 0] <= t:
-        i += 1
+    i = knot_index_kernel(t, table)
     s = t - table[i, 0]
     return table[i, 1] + table[i, 2] * s + table[i, 3] * math.sin(table[i, 4] * s + table[i, 5])
 
@@ -82,9 +81,7 @@ def reference_kernel(t, table):
 @array_kernel
 def reference_rate_kernel(t, table):
     """dr/dt of a piecewise reference at time t."""
-    i = 0
-    while i + 1 < table.shape[0] and table[i + 1, 0] <= t:
-        i += 1
+    i = knot_index_kernel(t, table)
     s = t - table[i, 0]
     return table[i, 2] + table[i, 3] * table[i, 4] * math.cos(table[i, 4] * s + table[i, 5])
 

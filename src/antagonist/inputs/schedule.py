@@ -22,6 +22,7 @@ __all__ = [
     "ActivationSchedule",
     "ScheduleDrive",
     "activation_kernel",
+    "knot_index_kernel",
     "piece_value_kernel",
     "schedule_command",
     "schedule_piece_kernel",
@@ -95,6 +96,22 @@ class ScheduleDrive(NamedTuple):
 
 
 @array_kernel
+def knot_index_kernel(t, table):
+    """The row of the last knot at or before t (0 before the first) of a table whose first
+    column holds increasing times: by bisection, since a recorded excitation has thousands."""
+    i, hi = 0, table.shape[0] - 1
+    if table[hi, 0] <= t:
+        return hi
+    while hi - i > 1:
+        mid = (i + hi) // 2
+        if table[mid, 0] <= t:
+            i = mid
+        else:
+            hi = mid
+    return i
+
+
+@array_kernel
 def schedule_piece_kernel(t_window, table, linear):
     """The schedule over the interval containing ``t_window``, as an affine function of time.
 
@@ -102,17 +119,7 @@ def schedule_piece_kernel(t_window, table, linear):
     constants a_i where ``span`` is 0 (held values, before the first knot, after the last).
     """
     n = table.shape[0]
-    # i: the last knot at or before t_window (0 before the first), by bisection: a
-    # recorded excitation has thousands of knots
-    i, hi = 0, n - 1
-    if table[hi, 0] <= t_window:
-        i = hi
-    while hi - i > 1:
-        mid = (i + hi) // 2
-        if table[mid, 0] <= t_window:
-            i = mid
-        else:
-            hi = mid
+    i = knot_index_kernel(t_window, table)
     if (not linear) | (i + 1 >= n) | (t_window < table[0, 0]):
         return table[i, 1], 0.0, table[i, 2], 0.0, 0.0, 0.0
     t0, t1 = table[i, 0], table[i + 1, 0]
