@@ -12,6 +12,7 @@ LAYERS = {
     "validation": 1,
     "keypaths": 1,
     "_jit": 1,
+    "_borrow": 1,
     "outputs": 1,
     "model": 2,
     "inputs": 3,

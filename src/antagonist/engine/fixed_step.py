@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from antagonist._borrow import alive, borrowed
 from antagonist._jit import array_kernel, loop_kernel
 from antagonist.engine.drives import drive_command, drive_measures_load, drive_sample
 from antagonist.engine.system import (
@@ -253,12 +254,18 @@ def run_fixed_step_kernel(run, x, memory, states, excitations, control, fail):
     the state at its sample, or :data:`STATE_OUT_OF_BOUNDS` with the first state outside
     ``run.lower``/``run.upper`` (or not finite) and the last grid point's state.
     """
-    grid, substeps, record = run.grid, run.substeps, run.record
-    sc, drive, loads = run.system, run.drive, run.loads
-    lower, upper = run.lower, run.upper
+    # Every array the loop touches is borrowed (no reference counting: antagonist._borrow);
+    # the run record and the arguments keep theirs alive, and ``alive(owner)`` at the end the
+    # allocation behind held and active (numba frees a local after its last use).
+    grid, substeps, record = borrowed(run.grid), borrowed(run.substeps), borrowed(run.record)
+    sc, drive, loads = run.system, run.drive, borrowed(run.loads)
+    lower, upper = borrowed(run.lower), borrowed(run.upper)
+    x, memory, fail = borrowed(x), borrowed(memory), borrowed(fail)
+    states, excitations, control = borrowed(states), borrowed(excitations), borrowed(control)
     n_states = x.shape[0]
-    held = np.zeros(2)
-    active = np.empty_like(loads)
+    owner = np.zeros(2 + loads.size)  # held (2) and the active load rows, in one allocation
+    held = borrowed(owner[:2])
+    active = borrowed(owner[2:].reshape(loads.shape))
     table, change = active[:0], -np.inf  # the active rows, valid until t_window reaches change
     n = grid.size
     for i in range(n):
@@ -298,4 +305,5 @@ def run_fixed_step_kernel(run, x, memory, states, excitations, control, fail):
             for j in range(n_states):
                 fail[1 + j] = x[j]
             return STATE_OUT_OF_BOUNDS
+    alive(owner)
     return 0
