@@ -24,22 +24,40 @@ from numba.extending import intrinsic
 __all__ = ["alive", "borrowed"]
 
 
-@intrinsic
-def borrowed(typingctx, array):
-    """``array`` as a view without a memory record (compiled code only; see the module docstring)."""
-    if not isinstance(array, types.Array):
-        return None
-
-    def codegen(context, builder, signature, args):
-        source = context.make_array(array)(context, builder, value=args[0])
-        view = context.make_array(array)(context, builder)
+def _strip(context, builder, typ, value):
+    """``value`` of numba type ``typ`` with the memory record of every array in it set to null."""
+    if isinstance(typ, types.Array):
+        source = context.make_array(typ)(context, builder, value=value)
+        view = context.make_array(typ)(context, builder)
         for name in ("nitems", "itemsize", "data", "shape", "strides"):
             setattr(view, name, getattr(source, name))
         view.meminfo = cgutils.get_null_value(view.meminfo.type)
         view.parent = cgutils.get_null_value(view.parent.type)
         return view._getvalue()
+    if isinstance(typ, types.BaseTuple):  # tuples and NamedTuples (records of arrays), field by field
+        for i, field in enumerate(typ):
+            if _holds_arrays(field):
+                value = builder.insert_value(value, _strip(context, builder, field, builder.extract_value(value, i)), i)
+    return value
 
-    return array(array), codegen
+
+def _holds_arrays(typ) -> bool:
+    if isinstance(typ, types.Array):
+        return True
+    return isinstance(typ, types.BaseTuple) and any(_holds_arrays(field) for field in typ)
+
+
+@intrinsic
+def borrowed(typingctx, value):
+    """``value`` (an array, or a tuple or NamedTuple holding arrays) with every array borrowed:
+    same data, shape and strides, no memory record (compiled code only; see the module docstring)."""
+    if not _holds_arrays(value):
+        return None
+
+    def codegen(context, builder, signature, args):
+        return _strip(context, builder, value, args[0])
+
+    return value(value), codegen
 
 
 @intrinsic

@@ -40,9 +40,9 @@ from __future__ import annotations
 
 import math
 
-from antagonist._jit import array_kernel, kernel, loop_kernel
+from antagonist._jit import array_kernel, inline_kernel, kernel, loop_kernel
 from antagonist.inputs.schedule import knot_index_kernel
-from antagonist.model.joint import joint_stiffness_kernel
+from antagonist.model.joint import joint_stiffness_kernel, joint_stiffness_parts_kernel, stiffness_from_parts_kernel
 
 __all__ = [
     "CONTROLLER_SIGNALS",
@@ -156,9 +156,16 @@ def solve_stiffness_loop_kernel(alpha, omega, a_alpha1, a_alpha2, k_star, gain, 
     muscle saturates: evaluate it there and interpolate on the segment where it changes
     sign (slope 1 beyond the outermost breakpoints, where both muscles are saturated).
     """
-    k00 = joint_stiffness_kernel(alpha, omega, 0.0, 0.0, pc)
-    k10 = joint_stiffness_kernel(alpha, omega, 1.0, 0.0, pc)
-    k01 = joint_stiffness_kernel(alpha, omega, 0.0, 1.0, pc)
+    parts = joint_stiffness_parts_kernel(alpha, omega, pc)
+    return _solve_parts_loop(parts, a_alpha1, a_alpha2, k_star, gain, offset, pc)
+
+
+@inline_kernel
+def _solve_parts_loop(parts, a_alpha1, a_alpha2, k_star, gain, offset, pc):
+    """:func:`solve_stiffness_loop_kernel` from the curves' parts at (α, ω) (:func:`joint_stiffness_parts_kernel`)."""
+    k00 = stiffness_from_parts_kernel(parts, 0.0, 0.0, pc)
+    k10 = stiffness_from_parts_kernel(parts, 1.0, 0.0, pc)
+    k01 = stiffness_from_parts_kernel(parts, 0.0, 1.0, pc)
     return solve_affine_loop_kernel(a_alpha1, a_alpha2, k_star, gain, offset, k00, k10, k01)
 
 
@@ -223,14 +230,15 @@ def _solved_pi(alpha, omega, a_alpha1, a_alpha2, k_star, integral, cc, pc):
     the integral is frozen (a_K = c_pK e_K + c_iK I) when both muscles saturate in the direction
     e_K pushes. Returns (a_K, new integral, K_comp).
     """
+    parts = joint_stiffness_parts_kernel(alpha, omega, pc)  # every K below is at this (α, ω)
     gain = cc.c_p_k + cc.c_i_k * cc.dt
-    a_k = solve_stiffness_loop_kernel(alpha, omega, a_alpha1, a_alpha2, k_star, gain, cc.c_i_k * integral, pc)
-    k_comp = joint_stiffness_kernel(alpha, omega, renshaw_kernel(a_alpha1, a_k), renshaw_kernel(a_alpha2, a_k), pc)
+    a_k = _solve_parts_loop(parts, a_alpha1, a_alpha2, k_star, gain, cc.c_i_k * integral, pc)
+    k_comp = stiffness_from_parts_kernel(parts, renshaw_kernel(a_alpha1, a_k), renshaw_kernel(a_alpha2, a_k), pc)
     e_k = k_star - k_comp
     if (cc.anti_windup != 0.0) & windup_kernel(e_k, a_alpha1, a_alpha2, a_k):
-        a_k = solve_stiffness_loop_kernel(alpha, omega, a_alpha1, a_alpha2, k_star, cc.c_p_k, cc.c_i_k * integral, pc)
+        a_k = _solve_parts_loop(parts, a_alpha1, a_alpha2, k_star, cc.c_p_k, cc.c_i_k * integral, pc)
         a1, a2 = renshaw_kernel(a_alpha1, a_k), renshaw_kernel(a_alpha2, a_k)
-        return a_k, integral, joint_stiffness_kernel(alpha, omega, a1, a2, pc)
+        return a_k, integral, stiffness_from_parts_kernel(parts, a1, a2, pc)
     return a_k, integral + e_k * cc.dt, k_comp
 
 

@@ -25,7 +25,10 @@ from antagonist._borrow import alive, borrowed
 from antagonist._jit import array_kernel, loop_kernel
 from antagonist.engine.drives import drive_command, drive_measures_load, drive_sample
 from antagonist.engine.system import (
+    AT_REST,
     MOTION,
+    MOVING_DOWN,
+    MOVING_UP,
     activation_states_kernel,
     events_kernel,
     fibre_states_kernel,
@@ -130,6 +133,53 @@ def rk4_step_kernel(t, h, t_window, x, out, command, sc, loads, contacts):
 
 _LOCATE_ITERATIONS = 40  # bisection halvings: a 1 ms step is resolved to ~1e-15 s
 _MAX_EVENTS_PER_STEP = 8
+_GUIDE_ITERATIONS = 12  # regula falsi trials before the bisection (motion events only)
+_GUIDE_WIDTH = 2.0**-34  # ... until the bracket is this fraction of the step or less
+
+
+@array_kernel
+def motion_margin_kernel(word, omega):
+    """How far ω is inside the direction of motion ``word`` holds (> 0 inside, <= 0 left it:
+    MOVING_UP needs ω > AT_REST, MOVING_DOWN ω < −AT_REST, at rest |ω| <= AT_REST)."""
+    if word & MOVING_UP:
+        return omega - AT_REST
+    if word & MOVING_DOWN:
+        return -omega - AT_REST
+    return AT_REST - abs(omega)
+
+
+@array_kernel
+def guide_bracket_kernel(t, h, t_window, y0, y1, y2, y3, y4, y5, command, sc, loads, word, held_word, g_end):
+    """A bracket [a, b] of the instant within a step of size h where the direction of motion
+    leaves ``word``: the step over a keeps ``word``, the step over b does not (b = h: the
+    whole step does not; ``g_end`` the end's :func:`motion_margin_kernel`).
+
+    Regula falsi (Illinois) on the margin of the held-contact RK4 step's ω, until the
+    bracket is ``_GUIDE_WIDTH`` of the step or after ``_GUIDE_ITERATIONS`` trials. Only the
+    event word decides which side a trial lands on; the margin only picks the next trial
+    (the midpoint where the two disagree).
+    """
+    a, b = 0.0, h
+    ga, gb = motion_margin_kernel(word, y1), g_end
+    side = 0
+    for _ in range(_GUIDE_ITERATIONS):
+        if b - a <= _GUIDE_WIDTH * h:
+            break
+        c = a + (b - a) * ga / (ga - gb) if ga > 0.0 >= gb else 0.5 * (a + b)
+        c = min(max(c, a + 1e-6 * (b - a)), b - 1e-6 * (b - a))
+        z0, z1, z2, z3, z4, z5 = rk4_called_kernel(t, c, t_window, y0, y1, y2, y3, y4, y5, command, sc, loads, held_word)
+        gc = motion_margin_kernel(word, z1)
+        if events_kernel(t_window, z0, z1, sc, loads) == word:
+            a, ga = c, gc
+            if side == 1:
+                gb *= 0.5
+            side = 1
+        else:
+            b, gb = c, gc
+            if side == -1:
+                ga *= 0.5
+            side = -1
+    return a, b
 
 
 @loop_kernel
@@ -143,6 +193,13 @@ def step_through_events_kernel(t, h, t_window, x, command, sc, loads, word):
     RK4 step from the start, on the smooth side of the switch), the state is advanced to
     just past it, and the rest of the step is taken from there, up to
     _MAX_EVENTS_PER_STEP times. Returns the new event word.
+
+    Where only the direction of motion changes (most events), :func:`guide_bracket_kernel`
+    first brackets the instant with a few trials, and the bisection takes a trial only at
+    midpoints inside that bracket: a midpoint before it keeps the word and one after it
+    does not, so the bisection takes the same halvings, and ends at the same instant, as
+    with a trial at every midpoint (as long as the word changes once within the step),
+    with about 12 trials instead of 40.
     """
     remaining = h
     y0, y1 = x[0], x[1]
@@ -153,19 +210,30 @@ def step_through_events_kernel(t, h, t_window, x, command, sc, loads, word):
         z0, z1, z2, z3, z4, z5 = rk4_called_kernel(
             t, remaining, t_window, y0, y1, y2, y3, y4, y5, command, sc, loads, held_word
         )
-        if events_kernel(t_window, z0, z1, sc, loads) == word:
+        end = events_kernel(t_window, z0, z1, sc, loads)
+        if end == word:
             store_states_kernel(x, z0, z1, z2, z3, z4, z5, sc)
             return word
+        a, b = 0.0, remaining
+        if (end & ~MOTION) == held_word:  # only the direction of motion changes
+            a, b = guide_bracket_kernel(t, remaining, t_window, y0, y1, y2, y3, y4, y5, command, sc, loads,
+                                        word, held_word, motion_margin_kernel(word, z1))  # fmt: skip
         lo, hi = 0.0, remaining
         for _ in range(_LOCATE_ITERATIONS):
             mid = 0.5 * (lo + hi)
+            if mid <= a:
+                lo = mid
+                continue
+            if mid >= b:
+                hi = mid
+                continue
             z0, z1, z2, z3, z4, z5 = rk4_called_kernel(
                 t, mid, t_window, y0, y1, y2, y3, y4, y5, command, sc, loads, held_word
             )
             if events_kernel(t_window, z0, z1, sc, loads) == word:
-                lo = mid
+                lo = a = mid
             else:
-                hi = mid
+                hi = b = mid
         y0, y1, y2, y3, y4, y5 = rk4_called_kernel(
             t, hi, t_window, y0, y1, y2, y3, y4, y5, command, sc, loads, held_word
         )
@@ -257,10 +325,10 @@ def run_fixed_step_kernel(run, x, memory, states, excitations, control, fail):
     # Every array the loop touches is borrowed (no reference counting: antagonist._borrow);
     # the run record and the arguments keep theirs alive, and ``alive(owner)`` at the end the
     # allocation behind held and active (numba frees a local after its last use).
-    grid, substeps, record = borrowed(run.grid), borrowed(run.substeps), borrowed(run.record)
-    sc, drive, loads = run.system, run.drive, borrowed(run.loads)
-    lower, upper = borrowed(run.lower), borrowed(run.upper)
-    x, memory, fail = borrowed(x), borrowed(memory), borrowed(fail)
+    run, x, memory, fail = borrowed(run), borrowed(x), borrowed(memory), borrowed(fail)
+    grid, substeps, record = run.grid, run.substeps, run.record
+    sc, drive, loads = run.system, run.drive, run.loads
+    lower, upper = run.lower, run.upper
     states, excitations, control = borrowed(states), borrowed(excitations), borrowed(control)
     n_states = x.shape[0]
     owner = np.zeros(2 + loads.size)  # held (2) and the active load rows, in one allocation

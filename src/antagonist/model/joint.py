@@ -58,11 +58,24 @@ def muscle_force_kernel(delta_l, v, a, m):
     return (active * a + passive_force_length(delta_l, m)) * m.f_max
 
 
+@inline_kernel
+def muscle_slope_parts_kernel(delta_l, v, m):
+    """The parts of dF/dΔL of one muscle that do not depend on its activation: (active, passive),
+    with dF/dΔL = (active · a + passive) F_max (:func:`slope_from_parts_kernel`)."""
+    return active_force_length_slope(delta_l, m) * force_velocity(v, m), passive_force_length_slope(delta_l, m)
+
+
+@inline_kernel
+def slope_from_parts_kernel(active, passive, a, m):
+    """dF/dΔL [N/m] at activation ``a`` from :func:`muscle_slope_parts_kernel`'s parts."""
+    return (active * a + passive) * m.f_max
+
+
 @kernel
 def muscle_force_length_slope_kernel(delta_l, v, a, m):
     """dF/dΔL [N/m] of one muscle at fixed velocity and activation."""
-    active = active_force_length_slope(delta_l, m) * force_velocity(v, m)
-    return (active * a + passive_force_length_slope(delta_l, m)) * m.f_max
+    active, passive = muscle_slope_parts_kernel(delta_l, v, m)
+    return slope_from_parts_kernel(active, passive, a, m)
 
 
 @kernel
@@ -88,9 +101,27 @@ def joint_stiffness_kernel(alpha, omega, a1, a2, pc):
     With dΔL_1/dα = r and dΔL_2/dα = −r, K = r² (dF_1/dΔL_1 + dF_2/dΔL_2), which is the
     printed (9) term by term.
     """
+    return stiffness_from_parts_kernel(joint_stiffness_parts_kernel(alpha, omega, pc), a1, a2, pc)
+
+
+@inline_kernel
+def joint_stiffness_parts_kernel(alpha, omega, pc):
+    """The muscles' curves behind K (9) at (α, ω), for any activations: K is affine in each
+    activation, so one evaluation serves every K at this state (the controller's loop solve
+    needs four). Returns (active₁, passive₁, active₂, passive₂) of :func:`muscle_slope_parts_kernel`."""
     r = pc.r
-    k1 = muscle_force_length_slope_kernel(pc.extensor.l_off + r * alpha, -r * omega, a1, pc.extensor)
-    k2 = muscle_force_length_slope_kernel(pc.flexor.l_off - r * alpha, r * omega, a2, pc.flexor)
+    active1, passive1 = muscle_slope_parts_kernel(pc.extensor.l_off + r * alpha, -r * omega, pc.extensor)
+    active2, passive2 = muscle_slope_parts_kernel(pc.flexor.l_off - r * alpha, r * omega, pc.flexor)
+    return active1, passive1, active2, passive2
+
+
+@inline_kernel
+def stiffness_from_parts_kernel(parts, a1, a2, pc):
+    """K (9) [Nm/rad] at activations (a1, a2) from :func:`joint_stiffness_parts_kernel`'s parts:
+    the same operations as :func:`joint_stiffness_kernel`, so the same bits."""
+    r = pc.r
+    k1 = slope_from_parts_kernel(parts[0], parts[1], a1, pc.extensor)
+    k2 = slope_from_parts_kernel(parts[2], parts[3], a2, pc.flexor)
     return r * r * (k1 + k2)
 
 

@@ -294,41 +294,46 @@ _IMPLEMENTATIONS = {
 # fast as with the curves called directly (43-47 ms against 44-47 ms, within the noise).
 
 
+#: The curve functions are compiled into each caller by LLVM (numba's ``forceinline``): as calls
+#: they were ~20 % of Fig. 3c's run time (six calls per RK4 stage; ``perf record``).
+_INLINED = {"forceinline": True}
+
+
 def _implementation(m, index):
     table = _IMPLEMENTATIONS.get(getattr(m, "instance_class", None))
     return None if table is None else table[index]
 
 
-@overload(active_force_length)
+@overload(active_force_length, jit_options=_INLINED)
 def _ov_active(delta_l, m):
     return _implementation(m, 0)
 
 
-@overload(active_force_length_slope)
+@overload(active_force_length_slope, jit_options=_INLINED)
 def _ov_active_slope(delta_l, m):
     return _implementation(m, 1)
 
 
-@overload(passive_force_length)
+@overload(passive_force_length, jit_options=_INLINED)
 def _ov_passive(delta_l, m):
     return _implementation(m, 2)
 
 
-@overload(passive_force_length_slope)
+@overload(passive_force_length_slope, jit_options=_INLINED)
 def _ov_passive_slope(delta_l, m):
     return _implementation(m, 3)
 
 
-@overload(passive_force_length_integral)
+@overload(passive_force_length_integral, jit_options=_INLINED)
 def _ov_passive_integral(delta_l, m):
     return _implementation(m, 4)
 
 
-@overload(force_velocity)
+@overload(force_velocity, jit_options=_INLINED)
 def _ov_velocity(v, m):
     return _implementation(m, 5)
 
 
-@overload(force_velocity_slope)
+@overload(force_velocity_slope, jit_options=_INLINED)
 def _ov_velocity_slope(v, side, m):
     return _implementation(m, 6)
