@@ -83,9 +83,12 @@ __all__ = [
     "elementwise",
     "inline_kernel",
     "kernel",
+    "larger",
+    "leaf_kernel",
     "loop_kernel",
     "package_digest",
     "parallel_kernel",
+    "smaller",
     "source_digest",
     "usable_folder",
 ]
@@ -320,6 +323,29 @@ def inline_kernel(fn):
     only the right-hand side's chain is inlined.
     """
     return _compile(fn, nogil=True, error_model="numpy", inline="always")
+
+
+def leaf_kernel(fn):
+    """A small scalar kernel that LLVM compiles into each caller (numba's ``forceinline``).
+
+    For the few-line blocks of the controller's sample (saturation, PD, the loop solve):
+    as calls, they and the ``min``/``max`` they used were about a quarter of Fig. 8's run
+    time (``perf record``). LLVM's inlining keeps the operations and their order, so the
+    results are the same bits.
+    """
+    return _compile(fn, nogil=True, error_model="numpy", forceinline=True)
+
+
+@leaf_kernel
+def larger(a, b):
+    """Python's max(a, b) (b if b > a else a) for floats, compiled into the caller (the builtin is a call)."""
+    return b if b > a else a
+
+
+@leaf_kernel
+def smaller(a, b):
+    """Python's min(a, b) (b if b < a else a) for floats, compiled into the caller."""
+    return b if b < a else a
 
 
 def array_kernel(fn):

@@ -40,7 +40,7 @@ from __future__ import annotations
 
 import math
 
-from antagonist._jit import array_kernel, inline_kernel, kernel, loop_kernel
+from antagonist._jit import array_kernel, inline_kernel, larger, leaf_kernel, loop_kernel, smaller
 from antagonist.inputs.schedule import knot_index_kernel
 from antagonist.model.joint import joint_stiffness_kernel, joint_stiffness_parts_kernel, stiffness_from_parts_kernel
 
@@ -86,41 +86,41 @@ def reference_rate_kernel(t, table):
     return table[i, 2] + table[i, 3] * table[i, 4] * math.cos(table[i, 4] * s + table[i, 5])
 
 
-@kernel
+@leaf_kernel
 def compliant_reference_kernel(alpha_star, tau_load, k_star, sign, bound, alpha_min, alpha_max):
     """α* + Δα with Δα = sign · τ_L / K* (12), bounded to [alpha_min, alpha_max] if ``bound``."""
     ref = alpha_star + sign * tau_load / k_star if k_star > 0.0 else alpha_star
     if bound != 0.0:
-        ref = min(max(ref, alpha_min), alpha_max)
+        ref = smaller(larger(ref, alpha_min), alpha_max)
     return ref
 
 
-@kernel
+@leaf_kernel
 def spindle_kernel(error, error_rate, c_p, c_d):
     """Muscle spindle PD (14): a_ms = c_p e + c_d de/dt."""
     return c_p * error + c_d * error_rate
 
 
-@kernel
+@leaf_kernel
 def reciprocal_inhibition_kernel(error):
     """Ia inhibition: 1 if e < 0 (lever above the reference: the extensor works), else 0."""
     return 1.0 if error < 0.0 else 0.0
 
 
-@kernel
+@leaf_kernel
 def alpha_motor_neurons_kernel(reference, a_ms, inhibition, c_ff_alpha, c_p_alpha):
     """α-MN firing (15, MODEL.md 4): (a_α1, a_α2) = |c_ff (α* + Δα) + c_pα a_ms| · (I, 1 − I)."""
     drive = abs(c_ff_alpha * reference + c_p_alpha * a_ms)
     return drive * inhibition, drive * (1.0 - inhibition)
 
 
-@kernel
+@leaf_kernel
 def renshaw_kernel(a_alpha, a_k):
     """Renshaw cell: the activation sent to a muscle, sat(a_α + a_K) into [0, 1]."""
-    return min(max(a_alpha + a_k, 0.0), 1.0)
+    return smaller(larger(a_alpha + a_k, 0.0), 1.0)
 
 
-@kernel
+@leaf_kernel
 def stiffness_pi_kernel(error_k, integral, dt, c_p_k, c_i_k, a_alpha1, a_alpha2, anti_windup):
     """PI stiffness controller (18)-(19) with conditional-integration anti-windup.
 
@@ -138,11 +138,10 @@ def stiffness_pi_kernel(error_k, integral, dt, c_p_k, c_i_k, a_alpha1, a_alpha2,
     return a_k, new
 
 
-@kernel
+@leaf_kernel
 def _loop_residual(a_k, a_alpha1, a_alpha2, k_star, gain, offset, k00, k10, k01):
     """a_K − gain (K* − K(a1, a2)) − offset, with a_i = sat(a_αi + a_K) and K affine in (a1, a2)."""
-    a1 = renshaw_kernel(a_alpha1, a_k)
-    a2 = renshaw_kernel(a_alpha2, a_k)
+    a1, a2 = renshaw_kernel(a_alpha1, a_k), renshaw_kernel(a_alpha2, a_k)
     k = k00 + (k10 - k00) * a1 + (k01 - k00) * a2
     return a_k - gain * (k_star - k) - offset
 
@@ -169,15 +168,15 @@ def _solve_parts_loop(parts, a_alpha1, a_alpha2, k_star, gain, offset, pc):
     return solve_affine_loop_kernel(a_alpha1, a_alpha2, k_star, gain, offset, k00, k10, k01)
 
 
-@kernel
+@leaf_kernel
 def solve_affine_loop_kernel(a_alpha1, a_alpha2, k_star, gain, offset, k00, k10, k01):
     """a_K = gain · (K* − K) + offset, a_i = sat(a_αi + a_K), K = k00 + (k10 − k00) a1 + (k01 − k00) a2.
 
     The solve of :func:`solve_stiffness_loop_kernel` for any K affine in the two activations
     (k10: muscle 1 alone at full activation, k01: muscle 2 alone); the arm's controller too.
     """
-    lo, hi = min(-a_alpha1, -a_alpha2), max(-a_alpha1, -a_alpha2)
-    pts = (lo, min(hi, lo + 1.0), max(hi, lo + 1.0), hi + 1.0)
+    lo, hi = smaller(-a_alpha1, -a_alpha2), larger(-a_alpha1, -a_alpha2)
+    pts = (lo, smaller(hi, lo + 1.0), larger(hi, lo + 1.0), hi + 1.0)
     g_prev = _loop_residual(pts[0], a_alpha1, a_alpha2, k_star, gain, offset, k00, k10, k01)
     if g_prev >= 0.0:
         return pts[0] - g_prev
@@ -189,7 +188,7 @@ def solve_affine_loop_kernel(a_alpha1, a_alpha2, k_star, gain, offset, k00, k10,
     return pts[3] - g_prev
 
 
-@kernel
+@leaf_kernel
 def windup_kernel(e_k, a_alpha1, a_alpha2, a_k):
     """True where both muscles saturate in the direction e_K pushes (the integral is then frozen)."""
     up = (e_k > 0.0) & (a_alpha1 + a_k >= 1.0) & (a_alpha2 + a_k >= 1.0)
@@ -216,7 +215,7 @@ def window_kernel(ring, pos, total, new):
     return total, pos
 
 
-@kernel
+@leaf_kernel
 def adaptation_kernel(window_sum, tau_load, c_s):
     """Adaptive stiffness (17): K*_S = c_S · ∫_{t−T}^{t} |e| dt while τ_L ≠ 0, else 0."""
     return c_s * window_sum if tau_load != 0.0 else 0.0

@@ -30,6 +30,7 @@ from antagonist.engine.prepare import RunPlan, prepare
 from antagonist.engine.results import SIGNAL_LONG_NAMES, SIGNAL_UNITS, flat_fields
 from antagonist.engine.signals import load_signal_names, run_signals
 from antagonist.errors import ValidationError
+from antagonist.inputs.schedule import ScheduleDrive
 from antagonist.scenario.core import Scenario, SolverOptions
 
 __all__ = ["BATCH_SIGNALS", "BatchResult", "run_variants", "simulate_batch", "variant_signals", "varied_fields"]
@@ -291,15 +292,17 @@ def _as_fixed(solver: SolverOptions) -> SolverOptions:
 def _run_chunk(chunk: list[RunPlan]):
     """Run prepared variants in parallel; per variant (states, excitations, control, code, fail).
 
-    Variants that share a step grid, a state layout and a drive kind run on the lane
-    kernel (:mod:`antagonist.engine.lane_batch`: many variants per thread, SIMD across
+    Open-loop variants that share a step grid, a state layout and a drive kind run on the
+    lane kernel (:mod:`antagonist.engine.lane_batch`: many variants per thread, SIMD across
     them); the others on ``_run_many``, one variant per thread. numba's typed lists hold
-    one type, so those run in groups of one record type each.
+    one type, so those run in groups of one record type each. Closed loops stay off the
+    lanes: the controller samples each lane on its own there, and 2,000 Fig. 7 variants
+    took 2.1x the CPU time of ``_run_many`` (``benchmarks/batch_lanes.py --n 2000``).
     """
     n = len(chunk)
     states, excitations, controls, fails = [None] * n, [None] * n, [None] * n, [None] * n
     codes = np.zeros(n, dtype=np.int64)
-    lane_sets, rest = lane_groups(chunk)
+    lane_sets, rest = lane_groups(chunk, drives=(ScheduleDrive,))
     for members in lane_sets:
         group = run_lane_group([chunk[j] for j in members])
         for k, j in enumerate(members):

@@ -167,7 +167,7 @@ def guide_bracket_kernel(t, h, t_window, y0, y1, y2, y3, y4, y5, command, sc, lo
             break
         c = a + (b - a) * ga / (ga - gb) if ga > 0.0 >= gb else 0.5 * (a + b)
         c = min(max(c, a + 1e-6 * (b - a)), b - 1e-6 * (b - a))
-        z0, z1, z2, z3, z4, z5 = rk4_called_kernel(t, c, t_window, y0, y1, y2, y3, y4, y5, command, sc, loads, held_word)
+        z0, z1, _, _, _, _ = rk4_called_kernel(t, c, t_window, y0, y1, y2, y3, y4, y5, command, sc, loads, held_word)
         gc = motion_margin_kernel(word, z1)
         if events_kernel(t_window, z0, z1, sc, loads) == word:
             a, ga = c, gc
@@ -249,18 +249,19 @@ def step_through_events_kernel(t, h, t_window, x, command, sc, loads, word):
 
 
 @array_kernel
-def interval_steps_kernel(t, h, m, t_window, x, command, sc, loads):
+def interval_steps_kernel(t, h, m, t_window, x, command, sc, loads, word):
     """m RK4 steps of size h from t (x updated in place), each stopping wherever the
     right-hand side is not smooth (:func:`step_through_events_kernel`).
 
-    Each step is taken with the contacts the event word holds at its start, which keeps
-    the right-hand side smooth over the step; if the word at the step's end differs, the
-    step is redone event by event.
+    ``word`` is :func:`~antagonist.engine.system.events_kernel` at the start. Each step is
+    taken with the contacts the event word holds at its start, which keeps the right-hand
+    side smooth over the step; if the word at the step's end differs, the step is redone
+    event by event. Returns the event word at the end (the next interval's start word
+    while the same load rows are active).
     """
     y0, y1 = x[0], x[1]
     y2, y3 = activation_states_kernel(x, sc)
     y4, y5 = fibre_states_kernel(x, sc)
-    word = events_kernel(t_window, y0, y1, sc, loads)
     for s in range(m):
         z0, z1, z2, z3, z4, z5 = rk4_kernel(
             t + s * h, h, t_window, y0, y1, y2, y3, y4, y5, command, sc, loads, word & ~MOTION
@@ -275,6 +276,7 @@ def interval_steps_kernel(t, h, m, t_window, x, command, sc, loads):
         y2, y3 = activation_states_kernel(x, sc)
         y4, y5 = fibre_states_kernel(x, sc)
     store_states_kernel(x, y0, y1, y2, y3, y4, y5, sc)
+    return word
 
 
 @array_kernel
@@ -335,6 +337,7 @@ def run_fixed_step_kernel(run, x, memory, states, excitations, control, fail):
     held = borrowed(owner[:2])
     active = borrowed(owner[2:].reshape(loads.shape))
     table, change = active[:0], -np.inf  # the active rows, valid until t_window reaches change
+    word, fresh = 0, True  # the event word at x, and whether it must be computed (new rows)
     n = grid.size
     for i in range(n):
         t = grid[i]
@@ -363,7 +366,11 @@ def run_fixed_step_kernel(run, x, memory, states, excitations, control, fail):
         command = drive_command(drive, t_window, held)  # the drive's command over this interval
         if t_window >= change:
             table, change = active_loads_kernel(t_window, loads, active)
-        interval_steps_kernel(t, h, m, t_window, x, command, sc, table)
+            fresh = True
+        if fresh:  # otherwise the last interval's end word: the same rows, the same (α, ω)
+            word = events_kernel(t_window, x[0], x[1], sc, table)
+            fresh = False
+        word = interval_steps_kernel(t, h, m, t_window, x, command, sc, table, word)
         inside = True
         for j in range(n_states):  # NaN compares false: it fails too
             inside &= (lower[j] <= x[j]) & (x[j] <= upper[j]) & np.isfinite(x[j])

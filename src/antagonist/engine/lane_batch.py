@@ -45,7 +45,7 @@ MAX_LANE_LOAD_ROWS = 8
 MIN_LANE_GROUP = LANES
 
 
-def _key(plan):
+def _key(plan, drives=DRIVE_RECORDS):
     """What variants of one lane group share, or None if the variant cannot run on lanes.
 
     The lanes are rebuilt from packed numbers (:mod:`antagonist.engine.lane_block`), so a
@@ -53,7 +53,7 @@ def _key(plan):
     load-table size, and rigid tendons; every other number may differ.
     """
     run = plan.run
-    if not plan.kind.builtin or not isinstance(run.drive, DRIVE_RECORDS) or run.loads.shape[0] > MAX_LANE_LOAD_ROWS:
+    if not plan.kind.builtin or not isinstance(run.drive, drives) or run.loads.shape[0] > MAX_LANE_LOAD_ROWS:
         return None
     if run.system.tendon_at >= 0:  # compliant tendons: their fibre states are not packed into lanes
         return None
@@ -67,12 +67,16 @@ def _same_grid(a, b) -> bool:
     return all(np.array_equal(x, y) for x, y in ((a.grid, b.grid), (a.substeps, b.substeps), (a.record, b.record)))
 
 
-def lane_groups(plans) -> tuple[list[list[int]], list[int]]:
-    """Indices of ``plans`` in lane groups, and the indices left for the prange kernel."""
+def lane_groups(plans, drives=DRIVE_RECORDS) -> tuple[list[list[int]], list[int]]:
+    """Indices of ``plans`` in lane groups, and the indices left for the prange kernel.
+
+    ``drives``: the drive record types that may run on lanes (default: every type the lane
+    kernel holds).
+    """
     groups: dict = {}
     rest = []
     for j, plan in enumerate(plans):
-        key = _key(plan)
+        key = _key(plan, drives)
         if key is None:
             rest.append(j)
             continue
