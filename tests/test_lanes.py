@@ -199,3 +199,24 @@ def test_a_lane_rebuilds_its_records_from_the_packed_rows(name):
     values = np.arange(60.0)  # the k-th number of a record from values[1 + 2 k]
     n = len(flat_record(run.system.plant))
     assert flat_record(record(values, run.system.plant)) == list(values[1 : 1 + 2 * n : 2])
+
+
+def test_batches_group_variants_by_their_numba_type_without_numba():
+    """record_type_key (the batch's grouping, instead of numba.typeof at ~1 ms per variant):
+    runs with equal keys have equal numba types; those of different drives or layouts differ."""
+    import numba
+
+    from antagonist.engine.lane_batch import record_type_key
+
+    names = ["fig3-high", "fig3-low", "fig7", "fig8", "fig3-high-activation", "fig8-activation"]
+    plans = [prepare(ag.load_scenario(ag.bundled_scenario(n))) for n in names]
+    keys = [record_type_key(p.run) for p in plans]
+    types = [numba.typeof(p.run) for p in plans]
+    for i in range(len(plans)):
+        for j in range(len(plans)):
+            if keys[i] == keys[j]:
+                assert types[i] == types[j], (names[i], names[j])
+    assert keys[0] == keys[1]  # two schedules of one shape
+    assert keys[0] != keys[2]  # a schedule and a controller: two kernels
+    other = prepare(variants("fig7", [{"loads[0].amplitude": 2.5, "controller.stiffness.values[0]": 6.0}])[0])
+    assert record_type_key(other.run) == keys[2]  # a variant of Fig. 7: the same kernel

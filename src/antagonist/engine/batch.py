@@ -25,7 +25,7 @@ from antagonist.control.controller import CONTROLLER_SIGNALS
 from antagonist.engine.drives import drive_kind
 from antagonist.engine.fixed_step import fail_size, run_fixed_step_kernel
 from antagonist.engine.guards import MB, check_run_size
-from antagonist.engine.lane_batch import lane_groups, run_lane_group
+from antagonist.engine.lane_batch import lane_groups, record_type_key, run_lane_group
 from antagonist.engine.prepare import RunPlan, prepare
 from antagonist.engine.results import SIGNAL_LONG_NAMES, SIGNAL_UNITS, flat_fields
 from antagonist.engine.signals import load_signal_names, run_signals
@@ -314,7 +314,7 @@ def _run_chunk(chunk: list[RunPlan]):
         excitations[j] = np.empty((p.samples.size, 2))
         controls[j] = np.empty((p.samples.size, len(p.kind.signals)))
         fails[j] = np.zeros(fail_size(p.run.x0.size))
-        groups.setdefault(numba.typeof(p.run), []).append(j)
+        groups.setdefault(record_type_key(p.run), []).append(j)
     for members in groups.values():
         group_codes = np.zeros(len(members), dtype=np.int64)
         chunk[members[0]].engine._run_many(

@@ -37,7 +37,7 @@ from antagonist.engine.lane_block import DRIVE_RECORDS, drive_numbers, run_lanes
 from antagonist.engine.lane_views import LANES, flat_record
 from antagonist.engine.lanes import workspace_layout
 
-__all__ = ["MAX_LANE_LOAD_ROWS", "MIN_LANE_GROUP", "lane_groups", "run_lane_group"]
+__all__ = ["MAX_LANE_LOAD_ROWS", "MIN_LANE_GROUP", "lane_groups", "record_type_key", "run_lane_group"]
 
 #: Most load-table rows a variant may have to run on the lane kernel.
 MAX_LANE_LOAD_ROWS = 8
@@ -88,6 +88,18 @@ def lane_groups(plans, drives=DRIVE_RECORDS) -> tuple[list[list[int]], list[int]
     lanes = [members for members in groups.values() if len(members) >= MIN_LANE_GROUP]
     rest += [j for members in groups.values() if len(members) < MIN_LANE_GROUP for j in members]
     return lanes, sorted(rest)
+
+
+def record_type_key(value):
+    """What decides numba's type of a run record, for grouping a batch's variants by
+    compiled kernel without numba (``numba.typeof`` took about 1 ms per variant). Records
+    that numba types alike may get two keys (a Python and a numpy float), never the reverse."""
+    if isinstance(value, np.ndarray):
+        flags = value.flags
+        return (value.dtype.str, value.ndim, flags.c_contiguous, flags.f_contiguous, flags.writeable, flags.aligned)
+    if isinstance(value, tuple):
+        return (type(value), tuple(record_type_key(v) for v in value))
+    return type(value)
 
 
 def _blocks(plans, ns, nr):
