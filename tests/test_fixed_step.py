@@ -147,3 +147,57 @@ def test_compiled_code_is_cached_on_disk():
     hits, misses = map(int, out.split())
     assert hits >= 1
     assert misses == 0
+
+
+def _plain_event_step(t, h, t_window, x, command, sc, loads, word):
+    """The event step as it was before the regula falsi guide: a trial at all 40 midpoints."""
+    from antagonist.engine.fixed_step import rk4_called_kernel
+    from antagonist.engine.system import MOTION, events_kernel
+
+    y = (x[0], x[1], 0.0, 0.0, 0.0, 0.0)
+    remaining = h
+    for _ in range(8):
+        held = word & ~MOTION
+        z = rk4_called_kernel(t, remaining, t_window, *y, command, sc, loads, held)
+        if events_kernel(t_window, z[0], z[1], sc, loads) == word:
+            return z[:2], word
+        lo, hi = 0.0, remaining
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            z = rk4_called_kernel(t, mid, t_window, *y, command, sc, loads, held)
+            if events_kernel(t_window, z[0], z[1], sc, loads) == word:
+                lo = mid
+            else:
+                hi = mid
+        y = rk4_called_kernel(t, hi, t_window, *y, command, sc, loads, held)
+        word = events_kernel(t_window, y[0], y[1], sc, loads)
+        t, remaining = t + hi, remaining - hi
+        if remaining <= 0.0:
+            return y[:2], word
+    raise AssertionError("more than 8 events in one step")
+
+
+def test_a_reversal_is_located_at_the_plain_bisections_instant_bit_for_bit():
+    """step_through_events_kernel brackets a reversal with regula falsi and then bisects,
+    trialling only inside the bracket: the same halvings as a trial at every midpoint, so
+    the same state after the step, to the bit (60 random steps over which the lever turns)."""
+    from antagonist.engine.fixed_step import step_through_events_kernel
+    from antagonist.engine.prepare import prepare
+    from antagonist.engine.system import MOTION, events_kernel
+
+    plan = prepare(ag.load_scenario(ag.bundled_scenario("fig3-high")))
+    sc, loads = plan.run.system, np.empty((0, plan.run.loads.shape[1]))
+    rng = np.random.default_rng(11)
+    checked = 0
+    while checked < 60:
+        alpha, omega, a1, a2 = rng.uniform(-0.6, 0.6), rng.uniform(-0.3, 0.3), rng.uniform(0, 1), rng.uniform(0, 1)
+        command, h, t = (a1, 0.0, a2, 0.0, 0.0, 0.0), 1e-3, 0.0
+        word = events_kernel(t + h / 2, alpha, omega, sc, loads)
+        x = np.array([alpha, omega])
+        expected, expected_word = _plain_event_step(t, h, t + h / 2, x, command, sc, loads, word)
+        got_word = step_through_events_kernel(t, h, t + h / 2, x, command, sc, loads, word)
+        if (expected_word & MOTION) == (word & MOTION):
+            continue  # no reversal over this step
+        assert got_word == expected_word
+        assert x[0] == expected[0] and x[1] == expected[1], (alpha, omega, x - np.array(expected))
+        checked += 1
