@@ -199,5 +199,5 @@ def test_a_reversal_is_located_at_the_plain_bisections_instant_bit_for_bit():
         if (expected_word & MOTION) == (word & MOTION):
             continue  # no reversal over this step
         assert got_word == expected_word
-        assert x[0] == expected[0] and x[1] == expected[1], (alpha, omega, x - np.array(expected))
+        np.testing.assert_array_equal(x, np.array(expected), err_msg=f"alpha={alpha}, omega={omega}")
         checked += 1
