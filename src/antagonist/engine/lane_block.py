@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 from numba.extending import overload
 
+from antagonist._borrow import borrowed
 from antagonist._jit import array_kernel, loop_kernel
 from antagonist.control.spec import ControllerDrive
 from antagonist.engine.drives import drive_command
@@ -65,8 +66,10 @@ def lane_drive(like, numbers):  # pragma: no cover - replaced by the overload in
 
 
 # Not inline="always": inlined at numba's IR level into _sample_lanes, the overload made
-# the compiled sample drop system_start_kernel's second activation (a2 stayed NaN).
-@overload(lane_drive)
+# the compiled sample drop system_start_kernel's second activation (a2 stayed NaN). LLVM's
+# inlining (forceinline) instead: where the record goes unused (a controller's command is
+# the held value), its rebuilding disappears (it was 10 % of a closed-loop lane step).
+@overload(lane_drive, jit_options={"forceinline": True})
 def _lane_drive(like, numbers):
     kind = getattr(like, "instance_class", None)
     if kind is ScheduleDrive:
@@ -245,6 +248,9 @@ def run_lanes_kernel(block, blocks, grid, substeps, record, memory, out, tokens,
     rows and the activations' index + 1 (known at compile time); ``likes`` = one lane's
     SystemConstants and drive record (the group's types and table shapes).
     """
+    # ``likes`` holds the group's drive record, whose tables are reference counted arrays
+    # shared by every thread: borrowed, reading their shapes per lane touches no counter.
+    likes = borrowed(likes)
     workspaces, loads, drives, alive, index = blocks
     rows, nr, nd = workspaces.shape[1], loads.shape[2], drives.shape[2]
     ns = len(tokens[0])
