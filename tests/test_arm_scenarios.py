@@ -136,8 +136,8 @@ REFUSALS = [
     ({"foo": 1}, (), "foo: unknown key; expected one of: schema, name, description, duration, arm, output"),
     ({"arm.bar": 1}, (), "arm.bar: unknown key; expected one of: params, initial, activation, controller, field"),
     ({"arm.controller.zzz": 1}, (),
-     "arm.controller.zzz: unknown key; expected one of: mode, biarticular, stiffness, gains, adaptation, "
-     "load_offset, sample_rate, reach, reference, coactivation, feed_forward_origin"),
+     "arm.controller.zzz: unknown key; expected one of: mode, biarticular, stiffness, stiffness_matrix, gains, "
+     "adaptation, load_offset, sample_rate, reach, reference, coactivation, feed_forward_origin"),
     ({"arm.initial.q": [0.7, 3.5]}, (), "arm.initial.q[1]: must be in [0, 2.79253] [rad], got 3.5"),
     ({"arm.initial.qdot": [0.0]}, (),
      "arm.initial.qdot: must be a list of 2 numbers (shoulder, elbow) [rad/s], got [0.0]"),
@@ -161,7 +161,8 @@ REFUSALS = [
     ({"arm.controller.stiffness": [1.0, 2.0, 3.0]}, (),
      "arm.controller.stiffness: must be one reference or 2 (shoulder, elbow), got 3"),
     ({}, ("arm.controller.stiffness",),
-     "arm.controller.stiffness: is required (K*_CNS [Nm/rad]: a number, or one per joint)"),
+     "arm.controller.stiffness: is required (K*_CNS [Nm/rad]: a number, or one per joint; or give "
+     "stiffness_matrix)"),
     ({"arm.controller.reach.target": [1.0, 0.0]}, (),
      "arm.controller.reach.target: a point out of the arm's reach (|x| must lie in [0.03, 0.63] m)"),
     ({"arm.controller.reach.target": [0.1]}, (),

@@ -752,7 +752,7 @@ def test_negative_numbers_in_any_notation_are_values_not_options(capsys, value):
             "fig3-hihg",
             [],
             "scenario: no shipped scenario named 'fig3-hihg'; "
-            "shipped: arm-reach, arm-reach-curl, delay-probe, fig3-high,",
+            "shipped: arm-reach, arm-reach-curl, arm-reach-matrix, delay-probe, fig3-high,",
         ),
         ("Fig7", [], "scenario: no shipped scenario named 'Fig7'"),
         ("", [], "SCENARIO: must name a scenario file or a shipped scenario, got ''"),

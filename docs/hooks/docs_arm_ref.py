@@ -72,7 +72,12 @@ def arm_reference() -> list[str]:
         spec["biarticular"],
         hand_row("arm.controller.stiffness", "number, reference or list of 2", "K*_CNS of the shoulder and the "
                  "elbow: one for both, or one per joint; each a number or a reference table as "
-                 "controller.stiffness of a one-joint file", unit="Nm/rad"),
+                 "controller.stiffness of a one-joint file; with stiffness_matrix its diagonal, which it "
+                 "defaults to", unit="Nm/rad"),
+        hand_row("arm.controller.stiffness_matrix", "2 x 2 matrix", "the wanted joint stiffness K_q [[K11, K12], "
+                 "[K12, K22]] of mode 'matrix' (selects it): the co-activation schedule is solved from it along "
+                 "the reference every 10 ms (least effort, torques balanced at rest); not with coactivation",
+                 unit="Nm/rad", default="none", allowed_="symmetric, positive definite, entries in [-10000, 10000]"),
         hand_row("arm.controller.gains", "string", "the gain preset arm_gains scales to each joint (at the central "
                  "posture)", default=code('"sample-sum"'), allowed_="one of the choices",
                  choices=tuple(f'"{g}"' for g in GAIN_PRESETS)),

@@ -135,6 +135,8 @@ class ArmScenarioResult:
         if c is not None:
             loop = {"mode": c.mode, "biarticular": c.biarticular, "sample_rate": c.options.sample_rate,
                     "load_offset": c.load_offset}  # fmt: skip
+            if sc.stiffness_matrix is not None:
+                loop["stiffness_matrix"] = [list(row) for row in sc.stiffness_matrix]
         return {
             "scenario": sc.name,
             "description": sc.description,

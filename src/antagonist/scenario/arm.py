@@ -36,8 +36,9 @@ from antagonist.control.arm_controller import (
     arm_gains,
     minimum_jerk_reach,
 )
+from antagonist.control.arm_matrix import stiffness_schedule
 from antagonist.control.controller import GAIN_PRESETS
-from antagonist.control.spec import ControllerOptions
+from antagonist.control.spec import ControllerOptions, Reference
 from antagonist.errors import ValidationError
 from antagonist.keypaths import check_tree, flatten_keys
 from antagonist.model.arm import api
@@ -59,8 +60,10 @@ CENTRE = (math.pi / 4, math.pi / 2)
 
 _TOP = ("schema", "name", "description", "duration", "arm", "output")
 _ARM = ("params", "initial", "activation", "controller", "field")
-_CONTROLLER = ("mode", "biarticular", "stiffness", "gains", "adaptation", "load_offset", "sample_rate", "reach",
-               "reference", "coactivation", "feed_forward_origin")  # fmt: skip
+_CONTROLLER = ("mode", "biarticular", "stiffness", "stiffness_matrix", "gains", "adaptation", "load_offset",
+               "sample_rate", "reach", "reference", "coactivation", "feed_forward_origin")  # fmt: skip
+#: The largest |entry| of a wanted stiffness matrix [Nm/rad] (far above the arm's ~11 Nm/rad at full co-activation).
+_K_MATRIX = Bounds(ge=-1e4, le=1e4)
 _ANY = Bounds()
 
 
@@ -80,7 +83,9 @@ class ArmScenario:
     ``activations`` (6 values in [0, 1], MUSCLE_NAMES order) for an open-loop run, or
     ``controller`` for a closed loop; ``reach`` is the reach the controller's trajectory
     was made from (None for a joint reference); ``field`` the hand field B [N s/m] (2 x 2)
-    or None; ``sample_rate`` [Hz] the rows of the written signals; ``dt`` [s] the RK4 step.
+    or None; ``sample_rate`` [Hz] the rows of the written signals; ``dt`` [s] the RK4 step;
+    ``stiffness_matrix`` the wanted K_q [Nm/rad] the controller's schedule was solved for
+    (mode ``"matrix"`` from the file's ``stiffness_matrix``), else None.
     """
 
     name: str
@@ -96,6 +101,7 @@ class ArmScenario:
     field: tuple[tuple[float, float], tuple[float, float]] | None = None
     sample_rate: float = 1000.0
     dt: float = ARM_DT
+    stiffness_matrix: tuple[tuple[float, float], tuple[float, float]] | None = None
 
     def target_hand(self) -> np.ndarray | None:
         """Where the hand should end [m]: the reference's last posture's hand; None in open loop."""
@@ -136,11 +142,11 @@ def arm_scenario_from_dict(data: dict[str, Any]) -> ArmScenario:
     if ("activation" in table) == ("controller" in table):
         raise ValidationError("arm.activation", "give exactly one of [arm.activation] (open loop) and "
                               "[arm.controller] (closed loop)")  # fmt: skip
-    activations = controller = reach = None
+    activations = controller = reach = matrix = None
     if "activation" in table:
         activations = _activations(table["activation"])
     else:
-        controller, reach = _controller(arm, q0, table["controller"])
+        controller, reach, matrix = _controller(arm, q0, table["controller"])
         for j, reference in enumerate(controller.stiffness):
             check_stiffness_stays_positive(reference, duration, f"arm.controller.stiffness[{j}]")
     field = _field(table["field"], controller) if "field" in table else None
@@ -155,7 +161,7 @@ def arm_scenario_from_dict(data: dict[str, Any]) -> ArmScenario:
         what = "the RK4 step's rate" if controller is None else "the controller's sample rate"
         raise ValidationError("output.sample_rate", f"must divide {what} {rate:g} Hz, got {sample_rate:g}")
     return ArmScenario(name, description, arm, label, q0, qdot0, duration, activations, controller, reach, field,
-                       sample_rate)  # fmt: skip
+                       sample_rate, stiffness_matrix=matrix)  # fmt: skip
 
 
 def _params(table) -> tuple[ArmParams, str]:
@@ -214,19 +220,23 @@ def _activations(table) -> tuple[float, ...]:
     return tuple(check_number(f"arm.activation.{m}", table.get(m, 0.0), Bounds(ge=0.0, le=1.0)) for m in MUSCLE_NAMES)
 
 
-def _controller(arm: ArmParams, q0, table) -> tuple[ArmControllerSpec, ArmReach | None]:
-    """``[arm.controller]``: the :class:`ArmControllerSpec` and the reach it follows (if any)."""
+def _controller(arm: ArmParams, q0, table) -> tuple[ArmControllerSpec, ArmReach | None, tuple | None]:
+    """``[arm.controller]``: the :class:`ArmControllerSpec`, the reach it follows and the wanted K_q (if any)."""
     path = "arm.controller"
     require_table(path, table)
     reject_unknown(path, table, _CONTROLLER)
-    if "stiffness" not in table:
-        raise ValidationError(f"{path}.stiffness", "is required (K*_CNS [Nm/rad]: a number, or one per joint)")
-    value = table["stiffness"]
+    matrix = _stiffness_matrix(table) if "stiffness_matrix" in table else None
+    if "stiffness" not in table and matrix is None:
+        raise ValidationError(f"{path}.stiffness", "is required (K*_CNS [Nm/rad]: a number, or one per joint; or "
+                              "give stiffness_matrix)")  # fmt: skip
+    value = table.get("stiffness", [matrix[0][0], matrix[1][1]] if matrix is not None else None)
     values = value if isinstance(value, list) else [value, value]
     if len(values) != 2:
         raise ValidationError(f"{path}.stiffness", f"must be one reference or 2 (shoulder, elbow), got {len(values)}")
     stiffness = tuple(_reference(v, f"{path}.stiffness" + (f"[{i}]" if value is values else ""))
                       for i, v in enumerate(values))  # fmt: skip
+    if matrix is not None:
+        _check_matrix_agrees(table, matrix, stiffness)
     base = table.get("gains", "sample-sum")
     if not isinstance(base, str) or base not in GAIN_PRESETS:
         choose = ", ".join(GAIN_PRESETS)
@@ -254,7 +264,49 @@ def _controller(arm: ArmParams, q0, table) -> tuple[ArmControllerSpec, ArmReach 
             fields[key] = table[key]
     if "coactivation" in table:
         fields["coactivation"] = _schedule(table["coactivation"], f"{path}.coactivation")
-    return construct(ArmControllerSpec, fields, path), reach
+    if matrix is not None:
+        rule = fields.get("biarticular", "mean")
+        try:
+            fields["coactivation"] = stiffness_schedule(arm, trajectory, matrix, biarticular=rule != "none")
+        except ValidationError as err:  # InfeasibleCoactivation: no activations give it along the reference
+            raise ValidationError(f"{path}.stiffness_matrix", err.message) from None
+        fields["mode"] = "matrix"
+    return construct(ArmControllerSpec, fields, path), reach, matrix
+
+
+def _stiffness_matrix(table) -> tuple[tuple[float, float], tuple[float, float]]:
+    """``stiffness_matrix = [[K11, K12], [K21, K22]]`` [Nm/rad]: the wanted joint stiffness K_q of mode
+    ``"matrix"``, symmetric (muscles at rest give a symmetric K_q) and positive definite."""
+    key = "arm.controller.stiffness_matrix"
+    what = "a symmetric 2 x 2 matrix [[K11, K12], [K12, K22]] [Nm/rad]"
+    rows = _list(table["stiffness_matrix"], key, 2, what)
+    k = tuple(tuple(check_number(f"{key}[{i}][{j}]", v, _K_MATRIX, "Nm/rad")
+                    for j, v in enumerate(_list(row, f"{key}[{i}]", 2, "a row of 2 numbers [Nm/rad]")))
+              for i, row in enumerate(rows))  # fmt: skip
+    if abs(k[0][1] - k[1][0]) > 1e-12 * max(1.0, *(abs(v) for row in k for v in row)):
+        raise ValidationError(key, f"must be symmetric (K12 = K21: muscles at rest give a symmetric K_q), got "
+                              f"K12 = {k[0][1]:g}, K21 = {k[1][0]:g} [Nm/rad]")  # fmt: skip
+    det = k[0][0] * k[1][1] - k[0][1] * k[1][0]
+    if not (k[0][0] > 0.0 and det > 0.0):
+        raise ValidationError(key, f"must be positive definite (K11 > 0 and K11 K22 - K12² > 0), got K11 = "
+                              f"{k[0][0]:g} Nm/rad, determinant {det:g} (Nm/rad)²")  # fmt: skip
+    return k
+
+
+def _check_matrix_agrees(table, matrix, stiffness) -> None:
+    """With ``stiffness_matrix`` the K*_CNS of the offset (12) is its diagonal; a ``stiffness`` or a ``mode``
+    that says otherwise, or a ``coactivation`` schedule beside it, is refused."""
+    path = "arm.controller"
+    diag = (matrix[0][0], matrix[1][1])
+    if "coactivation" in table:
+        raise ValidationError(f"{path}.coactivation", "give at most one of coactivation and stiffness_matrix "
+                              "(the schedule is solved from the matrix)")  # fmt: skip
+    if table.get("mode", "matrix") != "matrix":
+        raise ValidationError(f"{path}.mode", f"stiffness_matrix selects mode 'matrix', got {table['mode']!r}")
+    if "stiffness" in table and any(r != Reference.constant(d) for r, d in zip(stiffness, diag, strict=True)):
+        raise ValidationError(f"{path}.stiffness", f"conflicts with stiffness_matrix: in mode 'matrix' K*_CNS is "
+                              f"its diagonal ({diag[0]:g}, {diag[1]:g}) Nm/rad; leave stiffness out or give "
+                              f"that")  # fmt: skip
 
 
 def _reach(table) -> ArmReach:
