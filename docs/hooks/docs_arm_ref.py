@@ -37,6 +37,7 @@ def arm_reference() -> list[str]:
     """Markdown blocks of the arm scenario section."""
     from antagonist.control.arm_controller import ArmControllerSpec
     from antagonist.control.controller import GAIN_PRESETS
+    from antagonist.model.activation_dynamics import ActivationDynamics
     from antagonist.model.arm.parameters import MUSCLE_NAMES, ArmLimits, ArmParams, ArmSegments, MomentArms
     from antagonist.model.parameters import LimitParams, MuscleParams
 
@@ -53,6 +54,7 @@ def arm_reference() -> list[str]:
     params = field_rows(ArmParams, "arm.params.", skip=("muscles",))
     params += field_rows(ArmSegments, "arm.params.segments.") + field_rows(ArmLimits, "arm.params.limits.")
     params += field_rows(LimitParams, "arm.params.limits.stops.") + field_rows(MomentArms, "arm.params.moment_arms.")
+    params += field_rows(ActivationDynamics, "arm.params.activation_dynamics.")
     muscles = field_rows(MuscleParams, "arm.params.muscles.NAME.", defaults=_muscle_default)
     initial = [
         hand_row("arm.initial.q", "list of 2 numbers", "shoulder and elbow angles, within the joints' ranges",
@@ -124,7 +126,10 @@ def arm_reference() -> list[str]:
         + ", ".join(f"`{m}`" for m in MUSCLE_NAMES)
         + "); the defaults are the arm of Li & Todorov 2004 (docs/model.md, the two-joint arm). The "
         "muscles' rows show the fields, ranges and sources of the one-joint muscle record; their "
-        "defaults are the arm's (`arm_muscle`: Li & Todorov's maximal forces, the rest our choices).\n",
+        "defaults are the arm's (`arm_muscle`: Li & Todorov's maximal forces, the rest our choices). "
+        "`activation_dynamics.*` switches on the one-joint model's activation law for all six muscles "
+        "(the held activations or the controller's commands become the excitations u; the CSV adds "
+        "`u_<muscle>` beside the activation states `a_<muscle>`).\n",
         table(params),
         table(muscles),
         "### arm.initial\n",

@@ -124,10 +124,8 @@ def _run_arm(args, data) -> int:
             staged += save_figure(fig, stage / f"{name}.png")
     written = [out / p.name for p in staged]
     if args.json:
-        from antagonist.engine.arm_results import ARM_SIGNAL_UNITS
-
         print_json({**result.summary(), "files": [str(p) for p in written], "units": ARM_SUMMARY_UNITS,
-                    "signal_units": ARM_SIGNAL_UNITS})  # fmt: skip
+                    "signal_units": result.signal_units()})  # fmt: skip
     else:
         print(result.summary_text())
         print("  wrote           " + ", ".join(str(p) for p in written))

@@ -14,10 +14,18 @@ Closed loop: with ``controller`` (an :class:`~antagonist.control.arm_controller.
 the activations come from the arm's controller at its sample rate, held between samples,
 and RK4 runs ``dt`` steps in between (:mod:`antagonist.engine.arm_loop`); ``hand_field``
 adds a velocity-dependent hand force F = B ẋ.
+
+Activation dynamics (``arm.activation_dynamics``, or the ``activation_dynamics`` argument;
+off by default): the state grows to (q1, q2, q̇1, q̇2, a_1..a_6), each a_i following its
+excitation u_i (the held activations, or the controller's commands) by the one-joint
+model's first-order law (:func:`~antagonist.model.activation_dynamics.activation_rate_kernel`,
+:func:`arm_dynamic_rates`), integrated by the same RK4 (or ``solve_ivp``) with the joints.
+Off, the run is the 4-state one, bit for bit.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import ClassVar
@@ -28,11 +36,12 @@ from antagonist._jit import loop_kernel
 from antagonist.control.arm_controller import ArmControllerSpec
 from antagonist.engine.arm_loop import ArmLoopRun, run_arm_loop
 from antagonist.errors import SimulationError, ValidationError
+from antagonist.model.activation_dynamics import ActivationDynamics, activation_rate_kernel
 from antagonist.model.arm.kernels import forward_dynamics_kernel
 from antagonist.model.arm.parameters import ArmParams
 from antagonist.validation import Bounds, check_activation, check_array, check_number
 
-__all__ = ["ArmLoopRun", "ArmRun", "arm_rates", "simulate_arm"]
+__all__ = ["ArmLoopRun", "ArmRun", "arm_dynamic_rates", "arm_rates", "run_arm_rk4", "simulate_arm"]
 
 
 @loop_kernel
@@ -44,39 +53,66 @@ def arm_rates(x, act, tau, ac, out):
 
 
 @loop_kernel
-def _run_rk4(x0, act, tau, dt, n_steps, record_every, ac, out):
+def arm_dynamic_rates(x, u, tau, ac, adc, out):
+    """Write dx/dt of x = (q1, q2, q̇1, q̇2, a_1..a_6) into ``out``: the muscles see the states a_i,
+    which follow the excitations ``u`` by :func:`~antagonist.model.activation_dynamics.activation_rate_kernel`."""
+    out[0] = x[2]
+    out[1] = x[3]
+    out[2], out[3] = forward_dynamics_kernel(x[0], x[1], x[2], x[3], x[4:], tau[0], tau[1], ac)
+    for i in range(6):
+        out[4 + i] = activation_rate_kernel(u[i], x[4 + i], adc)
+
+
+@loop_kernel
+def _stage(x, act, tau, ac, adc, out):
+    if adc.model == 0.0:
+        arm_rates(x, act, tau, ac, out)
+    else:
+        arm_dynamic_rates(x, act, tau, ac, adc, out)
+
+
+@loop_kernel
+def run_arm_rk4(x0, act, tau, dt, n_steps, record_every, ac, adc, out):
+    """Classical RK4 from ``x0`` (4 states, or 10 with activation dynamics ``adc`` on); every
+    ``record_every``-th state into the rows of ``out``. ``act``: held activations, or excitations."""
+    n = x0.size
     x = x0.copy()
-    k1, k2, k3, k4, y = np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4)
+    k1, k2, k3, k4, y = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     out[0] = x
     row = 1
-    for n in range(1, n_steps + 1):
-        arm_rates(x, act, tau, ac, k1)
-        for i in range(4):
+    for step in range(1, n_steps + 1):
+        _stage(x, act, tau, ac, adc, k1)
+        for i in range(n):
             y[i] = x[i] + 0.5 * dt * k1[i]
-        arm_rates(y, act, tau, ac, k2)
-        for i in range(4):
+        _stage(y, act, tau, ac, adc, k2)
+        for i in range(n):
             y[i] = x[i] + 0.5 * dt * k2[i]
-        arm_rates(y, act, tau, ac, k3)
-        for i in range(4):
+        _stage(y, act, tau, ac, adc, k3)
+        for i in range(n):
             y[i] = x[i] + dt * k3[i]
-        arm_rates(y, act, tau, ac, k4)
-        for i in range(4):
+        _stage(y, act, tau, ac, adc, k4)
+        for i in range(n):
             x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-        if n % record_every == 0:
+        if step % record_every == 0:
             out[row] = x
             row += 1
 
 
 @dataclass(frozen=True)
 class ArmRun:
-    """A run of the arm: ``t`` (n,) [s], ``q`` (n, 2) [rad], ``qdot`` (n, 2) [rad/s]."""
+    """A run of the arm: ``t`` (n,) [s], ``q`` (n, 2) [rad], ``qdot`` (n, 2) [rad/s].
+
+    ``a`` (n, 6): the muscles' activation states with activation dynamics on (the held
+    ``activations`` are then the excitations u), None without.
+    """
 
     t: np.ndarray
     q: np.ndarray
     qdot: np.ndarray
     method: str
+    a: np.ndarray | None = None
 
-    units: ClassVar[dict[str, str]] = {"t": "s", "q": "rad", "qdot": "rad/s"}
+    units: ClassVar[dict[str, str]] = {"t": "s", "q": "rad", "qdot": "rad/s", "a": ""}
 
 
 def simulate_arm(
@@ -94,6 +130,8 @@ def simulate_arm(
     atol: float = 1e-12,
     controller: ArmControllerSpec | None = None,
     hand_field=None,
+    activation_dynamics: ActivationDynamics | None = None,
+    a0=None,
 ) -> ArmRun | ArmLoopRun:
     """Integrate the arm from (q0, q̇0) for ``duration`` [s] with held activations and joint torques.
 
@@ -103,7 +141,8 @@ def simulate_arm(
     q0, qdot0 : sequence of 2 floats
         Initial angles [rad] (shoulder, elbow) and angular velocities [rad/s].
     activations : float or sequence of 6 floats
-        Held activations in [0, 1] (MUSCLE_NAMES order).
+        Held activations in [0, 1] (MUSCLE_NAMES order); with activation dynamics, the held
+        excitations u.
     duration : float
         Length of the run [s].
     load_torque : sequence of 2 floats
@@ -122,13 +161,29 @@ def simulate_arm(
     hand_field : 2 x 2 array, optional
         B [N s/m] of a hand force F = B ẋ (e.g. the curl field [[0, 13], [-13, 0]]),
         closed loop only.
+    activation_dynamics : ActivationDynamics, optional
+        Replaces ``arm.activation_dynamics`` (default: the arm's, off unless set). When on,
+        the six activations are states following the excitations (the held ``activations``,
+        or the controller's commands) by the one-joint model's law; the run's ``a`` holds them.
+    a0 : float or sequence of 6 floats, optional
+        Initial activation states in [0, 1], with activation dynamics only; default the
+        first excitations (the held ones, or the controller's first command).
     """
     if not isinstance(arm, ArmParams):
         raise TypeError(f"arm must be an ArmParams, got {arm!r}")
+    if activation_dynamics is not None:
+        if not isinstance(activation_dynamics, ActivationDynamics):
+            raise TypeError(f"activation_dynamics must be an ActivationDynamics, got {activation_dynamics!r}")
+        arm = dataclasses.replace(arm, activation_dynamics=activation_dynamics)
+    dynamic = arm.activation_dynamics.enabled
+    adc = arm.activation_dynamics.constants()
+    if a0 is not None and not dynamic:
+        raise ValidationError("a0", "initial activations need activation dynamics (ActivationDynamics(model=...))")
     x0 = np.concatenate([check_array("q0", q0, Bounds(), "rad"), check_array("qdot0", qdot0, Bounds(), "rad/s")])
     x0 = np.array(x0, dtype=float, order="C")
     if x0.shape != (4,):
         raise ValidationError("q0", "q0 and qdot0 must have 2 components each (shoulder, elbow)")
+    start = None if a0 is None else np.broadcast_to(check_activation("a0", a0), (6,))
     # Fresh writeable arrays: a read-only view would compile the kernels again as another type.
     act = np.array(np.broadcast_to(check_activation("activations", activations), (6,)), dtype=float, order="C")
     tau = np.array(np.broadcast_to(check_array("load_torque", load_torque, Bounds(), "Nm"), (2,)), dtype=float)
@@ -136,9 +191,11 @@ def simulate_arm(
     if controller is not None:
         if record_dt is not None:
             raise ValidationError("record_dt", "the closed loop records every controller sample; leave record_dt out")
-        return _closed_loop(arm, controller, x0, tau, duration, method, dt, hand_field)
+        return _closed_loop(arm, controller, x0, tau, duration, method, dt, hand_field, start)
     if hand_field is not None:
         raise ValidationError("hand_field", "a hand force field needs the closed loop (give a controller)")
+    if dynamic:
+        x0 = np.concatenate([x0, act if start is None else start])
     ac = arm.constants()
     if method == "rk4":
         dt = check_number("dt", dt, Bounds(gt=0.0), "s")
@@ -147,29 +204,29 @@ def simulate_arm(
         every = (
             1 if record_dt is None else max(1, round(check_number("record_dt", record_dt, Bounds(gt=0.0), "s") / dt))
         )
-        out = np.empty((n_steps // every + 1, 4))
-        _run_rk4(x0, act, tau, dt, n_steps, every, ac, out)
+        out = np.empty((n_steps // every + 1, x0.size))
+        run_arm_rk4(x0, act, tau, dt, n_steps, every, ac, adc, out)
         t = np.arange(out.shape[0]) * (every * dt)
-        return ArmRun(t, out[:, :2].copy(), out[:, 2:].copy(), "rk4")
+        return ArmRun(t, out[:, :2].copy(), out[:, 2:4].copy(), "rk4", out[:, 4:].copy() if dynamic else None)
     from scipy.integrate import solve_ivp
 
     record = 1e-3 if record_dt is None else check_number("record_dt", record_dt, Bounds(gt=0.0), "s")
     n = max(1, math.floor(duration / record + 1e-9))
     t_eval = np.append(np.arange(n + 1) * record, duration) if n * record < duration * (1 - 1e-12) else None
     t_eval = np.arange(n + 1) * (duration / n) if t_eval is None else t_eval
-    rates = np.empty(4)
+    rates = np.empty(x0.size)
 
     def rhs(_t, x):
-        arm_rates(np.ascontiguousarray(x), act, tau, ac, rates)
+        _stage(np.ascontiguousarray(x), act, tau, ac, adc, rates)
         return rates.copy()
 
     sol = solve_ivp(rhs, (0.0, duration), x0, method=method, t_eval=t_eval, rtol=rtol, atol=atol)
     if not sol.success:
         raise SimulationError(f"the arm run with {method} failed: {sol.message}")
-    return ArmRun(sol.t, sol.y[:2].T.copy(), sol.y[2:].T.copy(), method)
+    return ArmRun(sol.t, sol.y[:2].T.copy(), sol.y[2:4].T.copy(), method, sol.y[4:].T.copy() if dynamic else None)
 
 
-def _closed_loop(arm, controller, x0, tau, duration, method, dt, hand_field):
+def _closed_loop(arm, controller, x0, tau, duration, method, dt, hand_field, a0):
     if not isinstance(controller, ArmControllerSpec):
         raise TypeError(f"controller must be an ArmControllerSpec, got {controller!r}")
     if method != "rk4":
@@ -182,4 +239,4 @@ def _closed_loop(arm, controller, x0, tau, duration, method, dt, hand_field):
     field = np.zeros((2, 2)) if hand_field is None else check_array("hand_field", hand_field, Bounds(), "N s/m")
     if field.shape != (2, 2):
         raise ValidationError("hand_field", f"must be a 2 x 2 matrix [N s/m], got shape {field.shape}")
-    return run_arm_loop(arm, controller, x0, tau, field, duration, substeps)
+    return run_arm_loop(arm, controller, x0, tau, field, duration, substeps, a0)

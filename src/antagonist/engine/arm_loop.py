@@ -12,6 +12,8 @@ where the load opposes flexion), so that the compliant offset (12) yields to it 
 one-joint controller does. A run stops with
 :class:`~antagonist.errors.SimulationError` as the one-joint loop does (state not finite,
 |q̇| > 1e4 rad/s, an α-motor-neuron or stiffness output beyond ``activation_limit``).
+With the arm's activation dynamics on, the commands are excitations: the state carries the
+six activations, which follow them (:func:`~antagonist.engine.arm.arm_dynamic_rates`'s law).
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from antagonist.control.arm_controller import ArmControllerSpec
 from antagonist.control.arm_kernels import ARM_STATE_SIZE, arm_controller_step_kernel, arm_divergence_kernel
 from antagonist.control.kernels import CONTROLLER_SIGNALS, divergence_message
 from antagonist.errors import SimulationError
+from antagonist.model.activation_dynamics import activation_rate_kernel
 from antagonist.model.arm.kernels import forward_dynamics_kernel, jacobian_kernel
 
 __all__ = ["ArmLoopRun", "field_torque_kernel", "run_arm_loop"]
@@ -41,24 +44,35 @@ def field_torque_kernel(q1, q2, w1, w2, tau, field, ac):
 
 
 @loop_kernel
-def _rates(x, act, tau, field, ac, out):
+def _rates(x, act, tau, field, ac, adc, out):
     t1, t2 = field_torque_kernel(x[0], x[1], x[2], x[3], tau, field, ac)
     out[0] = x[2]
     out[1] = x[3]
-    out[2], out[3] = forward_dynamics_kernel(x[0], x[1], x[2], x[3], act, t1, t2, ac)
+    if adc.model == 0.0:
+        out[2], out[3] = forward_dynamics_kernel(x[0], x[1], x[2], x[3], act, t1, t2, ac)
+        return
+    # activation dynamics: the muscles see the states a_i, which follow the commands (the excitations)
+    out[2], out[3] = forward_dynamics_kernel(x[0], x[1], x[2], x[3], x[4:], t1, t2, ac)
+    for i in range(6):
+        out[4 + i] = activation_rate_kernel(act[i], x[4 + i], adc)
 
 
 @loop_kernel
-def _run(x0, tau, field, ac, ccs, lc, traj, kref1, kref2, coact, ring_size, limit, substeps, n_samples, xs, acts,
-         sig):  # fmt: skip
-    """Fill xs (n+1, 4), acts (n, 6), sig (n, 2, 10); return (code, joint, sample) (code 0: finished)."""
+def _run(x0, tau, field, ac, adc, start_at_command, ccs, lc, traj, kref1, kref2, coact, ring_size, limit, substeps,
+         n_samples, xs, acts, sig):  # fmt: skip
+    """Fill xs (n+1, 4 or 10), acts (n, 6), sig (n, 2, 10); return (code, joint, sample) (code 0: finished).
+
+    With activation dynamics and ``start_at_command``, the activation states start at the
+    first command (the excitations u(0)).
+    """
     dt_c = ccs[0].dt
     h = dt_c / substeps
+    nx = x0.size
     state = np.zeros(ARM_STATE_SIZE)
     ring = np.zeros((2, ring_size))
     act = np.zeros(6)
     measured = np.zeros(2)
-    k1, k2, k3, k4, y = np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4)
+    k1, k2, k3, k4, y = np.empty(nx), np.empty(nx), np.empty(nx), np.empty(nx), np.empty(nx)
     x = x0.copy()
     xs[0] = x
     for k in range(n_samples):
@@ -67,21 +81,24 @@ def _run(x0, tau, field, ac, ccs, lc, traj, kref1, kref2, coact, ring_size, limi
         arm_controller_step_kernel(k * dt_c, x, measured, ac, ccs, lc, traj, kref1, kref2, coact, state, ring, act,
                                    sig[k])  # fmt: skip
         acts[k] = act
+        if k == 0 and start_at_command:
+            x[4:] = act
+            xs[0] = x
         code, joint = arm_divergence_kernel(x, sig[k], limit)
         if code != 0:
             return code, joint, k
         for _ in range(substeps):
-            _rates(x, act, tau, field, ac, k1)
-            for i in range(4):
+            _rates(x, act, tau, field, ac, adc, k1)
+            for i in range(nx):
                 y[i] = x[i] + 0.5 * h * k1[i]
-            _rates(y, act, tau, field, ac, k2)
-            for i in range(4):
+            _rates(y, act, tau, field, ac, adc, k2)
+            for i in range(nx):
                 y[i] = x[i] + 0.5 * h * k2[i]
-            _rates(y, act, tau, field, ac, k3)
-            for i in range(4):
+            _rates(y, act, tau, field, ac, adc, k3)
+            for i in range(nx):
                 y[i] = x[i] + h * k3[i]
-            _rates(y, act, tau, field, ac, k4)
-            for i in range(4):
+            _rates(y, act, tau, field, ac, adc, k4)
+            for i in range(nx):
                 x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
         xs[k + 1] = x
     return 0, 0, n_samples
@@ -92,8 +109,10 @@ class ArmLoopRun:
     """A closed-loop run of the arm, one row per controller sample.
 
     ``t`` (n,) [s], ``q`` (n, 2) [rad], ``qdot`` (n, 2) [rad/s] at the samples;
-    ``activations`` (n, 6) the commands sent there (MUSCLE_NAMES order); ``controller``
-    (n, 2, 10) each joint's CONTROLLER_SIGNALS (:meth:`signal`).
+    ``activations`` (n, 6) the commands sent there (MUSCLE_NAMES order; with activation
+    dynamics the excitations u); ``controller`` (n, 2, 10) each joint's CONTROLLER_SIGNALS
+    (:meth:`signal`); ``a`` (n, 6) the activation states at the samples with activation
+    dynamics on, else None.
     """
 
     t: np.ndarray
@@ -102,8 +121,9 @@ class ArmLoopRun:
     activations: np.ndarray
     controller: np.ndarray
     method: str = "rk4"
+    a: np.ndarray | None = None
 
-    units: ClassVar[dict[str, str]] = {"t": "s", "q": "rad", "qdot": "rad/s", "activations": ""}
+    units: ClassVar[dict[str, str]] = {"t": "s", "q": "rad", "qdot": "rad/s", "activations": "", "a": ""}
 
     def signal(self, name: str, joint: int) -> np.ndarray:
         """One controller signal (CONTROLLER_SIGNALS: reference, ..., k_star, k_comp, a_k) of joint 0 or 1."""
@@ -112,13 +132,22 @@ class ArmLoopRun:
         return self.controller[:, joint, CONTROLLER_SIGNALS.index(name)]
 
 
-def run_arm_loop(arm, controller: ArmControllerSpec, x0, tau, field, duration: float, substeps: int) -> ArmLoopRun:
-    """Run the closed loop (module doc); inputs already checked by :func:`~antagonist.engine.arm.simulate_arm`."""
+def run_arm_loop(arm, controller: ArmControllerSpec, x0, tau, field, duration: float, substeps: int,
+                 a0=None) -> ArmLoopRun:  # fmt: skip
+    """Run the closed loop (module doc); inputs already checked by :func:`~antagonist.engine.arm.simulate_arm`.
+
+    With ``arm.activation_dynamics`` on, ``a0`` (6,) are the initial activation states, or
+    None to start them at the first command.
+    """
     ccs, lc = controller.constants()
+    dynamic = arm.activation_dynamics.enabled
+    if dynamic:
+        x0 = np.concatenate([x0, np.zeros(6) if a0 is None else np.asarray(a0, dtype=float)])
     n = max(1, round(duration * controller.options.sample_rate))
-    xs, acts, sig = np.empty((n + 1, 4)), np.zeros((n, 6)), np.zeros((n, 2, len(CONTROLLER_SIGNALS)))
+    xs, acts, sig = np.empty((n + 1, x0.size)), np.zeros((n, 6)), np.zeros((n, 2, len(CONTROLLER_SIGNALS)))
     kref = [np.ascontiguousarray(r.table()) for r in controller.stiffness]
-    code, joint, k = _run(x0, tau, np.ascontiguousarray(field, dtype=float).reshape(4), arm.constants(), ccs, lc,
+    code, joint, k = _run(x0, tau, np.ascontiguousarray(field, dtype=float).reshape(4), arm.constants(),
+                          arm.activation_dynamics.constants(), dynamic and a0 is None, ccs, lc,
                           controller.trajectory.table(), kref[0], kref[1], controller.coactivation_table(),
                           controller.window_samples, controller.options.activation_limit, substeps, n, xs, acts,
                           sig)  # fmt: skip
@@ -129,4 +158,4 @@ def run_arm_loop(arm, controller: ArmControllerSpec, x0, tau, field, duration: f
                                  controller.options.activation_limit)  # fmt: skip
         raise SimulationError(msg.replace("state alpha", f"{name}: q").replace("omega =", "qdot ="))
     t = np.arange(n) * ccs[0].dt
-    return ArmLoopRun(t, xs[:n, :2].copy(), xs[:n, 2:].copy(), acts, sig)
+    return ArmLoopRun(t, xs[:n, :2].copy(), xs[:n, 2:4].copy(), acts, sig, a=xs[:n, 4:].copy() if dynamic else None)

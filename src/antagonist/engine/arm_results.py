@@ -3,7 +3,8 @@
 :func:`simulate_arm_scenario` is :func:`~antagonist.engine.arm.simulate_arm` called with the
 scenario's values (nothing else: the same arrays, bit for bit). :class:`ArmScenarioResult`
 holds the run and its signals at the scenario's ``sample_rate``: :data:`ARM_SIGNAL_UNITS`
-names them (the joints' state, the hand, the six activations, the joint stiffness K_q and
+names them (the joints' state, the hand, the six activations (with activation dynamics the
+states a_i, and beside them the excitations ``u_<muscle>``), the joint stiffness K_q and
 the ellipse of the endpoint stiffness K_x = J⁻ᵀ K_q J⁻¹, both the closed form at rest at the
 instantaneous posture and activations, without the hand field's force), and
 :meth:`ArmScenarioResult.summary` gives the final hand error and the maximum deviation from
@@ -81,17 +82,33 @@ class ArmScenarioResult:
         return cls(sc, simulate_arm_scenario(sc))
 
     def activations(self) -> np.ndarray:
-        """(n, 6) activations of the run's rows: the controller's commands, or the held ones."""
+        """(n, 6) activations of the run's rows: the states with activation dynamics, else :meth:`excitations`."""
+        if self.run.a is not None:
+            return self.run.a
+        return self.excitations()
+
+    def excitations(self) -> np.ndarray:
+        """(n, 6) commands of the run's rows: the controller's, or the held ones (u with activation dynamics)."""
         if hasattr(self.run, "activations"):
             return self.run.activations
         return np.broadcast_to(np.asarray(self.scenario.activations, dtype=float), (self.run.t.size, 6))
+
+    def signal_units(self) -> dict[str, str]:
+        """The CSV's columns and units: :data:`ARM_SIGNAL_UNITS`, and the excitations ``u_<muscle>``
+        after the activations when the arm has activation dynamics."""
+        if self.run.a is None:
+            return dict(ARM_SIGNAL_UNITS)
+        names = list(ARM_SIGNAL_UNITS)
+        at = names.index(f"a_{MUSCLE_NAMES[-1]}") + 1
+        names[at:at] = [f"u_{m}" for m in MUSCLE_NAMES]
+        return {n: ARM_SIGNAL_UNITS.get(n, "") for n in names}
 
     def hand(self) -> np.ndarray:
         """(n, 2) hand position [m] (shoulder at the origin)."""
         return api.arm_hand_position(self.scenario.arm, self.run.q)
 
     def signals(self) -> dict[str, np.ndarray]:
-        """The CSV's columns at the scenario's ``sample_rate`` (:data:`ARM_SIGNAL_UNITS`)."""
+        """The CSV's columns at the scenario's ``sample_rate`` (:meth:`signal_units`)."""
         r, arm = self.run, self.scenario.arm
         every = 1 if self.scenario.controller is None else round(
             self.scenario.controller.options.sample_rate / self.scenario.sample_rate)  # fmt: skip
@@ -102,6 +119,9 @@ class ArmScenarioResult:
         out = {"time": r.t[::every], "q1": q[:, 0], "q2": q[:, 1], "qdot1": qdot[:, 0], "qdot2": qdot[:, 1],
                "hand_x": hand[:, 0], "hand_y": hand[:, 1]}  # fmt: skip
         out.update({f"a_{m}": act[:, i] for i, m in enumerate(MUSCLE_NAMES)})
+        if r.a is not None:
+            u = self.excitations()[::every]
+            out.update({f"u_{m}": u[:, i] for i, m in enumerate(MUSCLE_NAMES)})
         out.update({"k11": k[:, 0, 0], "k12": k[:, 0, 1], "k22": k[:, 1, 1]})
         out.update({"ellipse_major": ellipse.major, "ellipse_minor": ellipse.minor,
                     "ellipse_orientation": ellipse.orientation})  # fmt: skip
@@ -147,7 +167,7 @@ class ArmScenarioResult:
             "controller": loop,
             "field": None if sc.field is None else [list(row) for row in sc.field],
             "sample_rate": sc.sample_rate,
-            "signal_units": ARM_SIGNAL_UNITS,
+            "signal_units": self.signal_units(),
             "summary": self.summary(),
             "units": ARM_SUMMARY_UNITS,
         }

@@ -43,6 +43,7 @@ import math
 from dataclasses import dataclass
 
 from antagonist.errors import ValidationError
+from antagonist.model.activation_dynamics import ActivationDynamics
 from antagonist.model.arm.kernels import ArmConstants
 from antagonist.model.curves import FAMILIES, muscle_record
 from antagonist.model.parameters import LimitParams, MuscleParams
@@ -203,7 +204,13 @@ def _default_muscles() -> tuple[MuscleParams, ...]:
 
 @dataclass(frozen=True)
 class ArmParams(Validated):
-    """The whole arm: segments, joint stops, moment arms and six muscles (:data:`MUSCLE_NAMES`)."""
+    """The whole arm: segments, joint stops, moment arms and six muscles (:data:`MUSCLE_NAMES`).
+
+    With ``activation_dynamics`` on, each muscle's activation a_i is a state that follows its
+    excitation u_i by the one-joint model's law (:mod:`antagonist.model.activation_dynamics`,
+    the same kernel and time constants for all six); the arm's state is then
+    (q1, q2, q̇1, q̇2, a_1..a_6).
+    """
 
     segments: ArmSegments = param(ArmSegments(), doc="the two links and gravity")
     limits: ArmLimits = param(ArmLimits(), doc="working ranges and hard stops of both joints")
@@ -214,6 +221,11 @@ class ArmParams(Validated):
         source="docs/model.md, curve families",
         doc="muscle curve family of all six muscles (as PlantParams.curves)",
         choices=tuple(FAMILIES),
+    )
+    activation_dynamics: ActivationDynamics = param(
+        ActivationDynamics(),
+        source="docs/model.md, the two-joint arm",
+        doc="excitation -> activation of all six muscles, as PlantParams.activation_dynamics (off: a = u)",
     )
 
     def _check(self):
