@@ -38,6 +38,7 @@ if TYPE_CHECKING:  # what type checkers and the API docs see; at run time __geta
     from antagonist.analysis.phase import StatePortrait, phase_portrait_states
     from antagonist.analysis.stability import Linearization, linearize
     from antagonist.engine.arm import ArmRun, simulate_arm
+    from antagonist.engine.arm_batch import ArmBatchRun, simulate_arm_batch
     from antagonist.engine.batch import BatchResult, simulate_batch
     from antagonist.engine.results import RunSummary, SimulationResult
     from antagonist.engine.simulate import simulate
@@ -123,6 +124,7 @@ _HOMES = {
     "antagonist.analysis.phase": ("StatePortrait", "phase_portrait_states"),
     "antagonist.analysis.stability": ("Linearization", "linearize"),
     "antagonist.engine.arm": ("ArmRun", "simulate_arm"),
+    "antagonist.engine.arm_batch": ("ArmBatchRun", "simulate_arm_batch"),
     "antagonist.engine.batch": ("BatchResult", "simulate_batch"),
     "antagonist.engine.results": ("RunSummary", "SimulationResult"),
     "antagonist.engine.simulate": ("simulate",),
@@ -231,6 +233,7 @@ __all__ = [
     "ActivationDynamics",
     "ActivationSchedule",
     "AntagonistError",
+    "ArmBatchRun",
     "ArmLimits",
     "ArmParams",
     "ArmRun",
@@ -321,6 +324,7 @@ __all__ = [
     "resolve_scenario",
     "simulate",
     "simulate_arm",
+    "simulate_arm_batch",
     "simulate_batch",
     "solve_coactivation",
     "solve_equilibrium",

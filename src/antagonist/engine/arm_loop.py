@@ -31,7 +31,15 @@ from antagonist.errors import SimulationError
 from antagonist.model.activation_dynamics import activation_rate_kernel
 from antagonist.model.arm.kernels import forward_dynamics_kernel, jacobian_kernel
 
-__all__ = ["ArmLoopRun", "field_torque_kernel", "run_arm_loop"]
+__all__ = [
+    "ArmLoopRun",
+    "arm_divergence_message",
+    "field_torque_kernel",
+    "loop_inputs",
+    "loop_samples",
+    "run_arm_loop",
+    "run_loop_kernel",
+]
 
 
 @kernel
@@ -58,8 +66,8 @@ def _rates(x, act, tau, field, ac, adc, out):
 
 
 @loop_kernel
-def _run(x0, tau, field, ac, adc, start_at_command, ccs, lc, traj, kref1, kref2, coact, ring_size, limit, substeps,
-         n_samples, xs, acts, sig):  # fmt: skip
+def run_loop_kernel(x0, tau, field, start_at_command, substeps, n_samples, ac, adc, ccs, lc, traj, kref1, kref2, coact,
+                    ring_size, limit, xs, acts, sig):  # fmt: skip
     """Fill xs (n+1, 4 or 10), acts (n, 6), sig (n, 2, 10); return (code, joint, sample) (code 0: finished).
 
     With activation dynamics and ``start_at_command``, the activation states start at the
@@ -132,6 +140,23 @@ class ArmLoopRun:
         return self.controller[:, joint, CONTROLLER_SIGNALS.index(name)]
 
 
+def loop_inputs(arm, controller: ArmControllerSpec):
+    """The arguments of :func:`run_loop_kernel` that come from the arm and the controller, in its order."""
+    ccs, lc = controller.constants()
+    kref = [np.ascontiguousarray(r.table()) for r in controller.stiffness]
+    return (arm.constants(), arm.activation_dynamics.constants(), ccs, lc, controller.trajectory.table(), kref[0],
+            kref[1], controller.coactivation_table(), controller.window_samples,
+            controller.options.activation_limit)  # fmt: skip
+
+
+def arm_divergence_message(controller: ArmControllerSpec, code: int, joint: int, k: int, x, sig) -> str:
+    """Why a closed loop stopped at sample ``k`` (the one-joint message, with the joint's name)."""
+    name = ("shoulder", "elbow")[joint]
+    msg = divergence_message(code, k * controller.constants()[0][0].dt, x[joint], x[2 + joint], sig[joint],
+                             controller.options.activation_limit)  # fmt: skip
+    return msg.replace("state alpha", f"{name}: q").replace("omega =", "qdot =")
+
+
 def run_arm_loop(arm, controller: ArmControllerSpec, x0, tau, field, duration: float, substeps: int,
                  a0=None) -> ArmLoopRun:  # fmt: skip
     """Run the closed loop (module doc); inputs already checked by :func:`~antagonist.engine.arm.simulate_arm`.
@@ -139,23 +164,20 @@ def run_arm_loop(arm, controller: ArmControllerSpec, x0, tau, field, duration: f
     With ``arm.activation_dynamics`` on, ``a0`` (6,) are the initial activation states, or
     None to start them at the first command.
     """
-    ccs, lc = controller.constants()
     dynamic = arm.activation_dynamics.enabled
     if dynamic:
         x0 = np.concatenate([x0, np.zeros(6) if a0 is None else np.asarray(a0, dtype=float)])
-    n = max(1, round(duration * controller.options.sample_rate))
+    n = loop_samples(controller, duration)
     xs, acts, sig = np.empty((n + 1, x0.size)), np.zeros((n, 6)), np.zeros((n, 2, len(CONTROLLER_SIGNALS)))
-    kref = [np.ascontiguousarray(r.table()) for r in controller.stiffness]
-    code, joint, k = _run(x0, tau, np.ascontiguousarray(field, dtype=float).reshape(4), arm.constants(),
-                          arm.activation_dynamics.constants(), dynamic and a0 is None, ccs, lc,
-                          controller.trajectory.table(), kref[0], kref[1], controller.coactivation_table(),
-                          controller.window_samples, controller.options.activation_limit, substeps, n, xs, acts,
-                          sig)  # fmt: skip
+    field = np.ascontiguousarray(field, dtype=float).reshape(4)
+    code, joint, k = run_loop_kernel(x0, tau, field, dynamic and a0 is None, substeps, n, *loop_inputs(arm, controller),
+                                     xs, acts, sig)  # fmt: skip
     if code != 0:
-        x = xs[k]
-        name = ("shoulder", "elbow")[joint]
-        msg = divergence_message(int(code), k * ccs[0].dt, x[joint], x[2 + joint], sig[k, joint],
-                                 controller.options.activation_limit)  # fmt: skip
-        raise SimulationError(msg.replace("state alpha", f"{name}: q").replace("omega =", "qdot ="))
-    t = np.arange(n) * ccs[0].dt
+        raise SimulationError(arm_divergence_message(controller, int(code), int(joint), int(k), xs[k], sig[k]))
+    t = np.arange(n) * controller.constants()[0][0].dt
     return ArmLoopRun(t, xs[:n, :2].copy(), xs[:n, 2:4].copy(), acts, sig, a=xs[:n, 4:].copy() if dynamic else None)
+
+
+def loop_samples(controller: ArmControllerSpec, duration: float) -> int:
+    """Controller samples of a closed loop of ``duration`` [s]."""
+    return max(1, round(duration * controller.options.sample_rate))
