@@ -133,7 +133,7 @@ REFUSALS = [
     ({"arm.controller.mode": "y"}, (), "arm.controller.mode: must be one of 'joint', 'matrix', got 'y'"),
     ({"arm.controller.mode": "matrix"}, (),
      "arm.controller.coactivation: give a schedule exactly when mode = 'matrix'"),
-    ({"foo": 1}, (), "foo: unknown key; expected one of: schema, name, description, duration, arm, output"),
+    ({"foo": 1}, (), "foo: unknown key; expected one of: schema, name, description, duration, arm, solver, output"),
     ({"arm.bar": 1}, (), "arm.bar: unknown key; expected one of: params, initial, activation, controller, field"),
     ({"arm.controller.zzz": 1}, (),
      "arm.controller.zzz: unknown key; expected one of: mode, biarticular, stiffness, stiffness_matrix, gains, "

@@ -40,8 +40,9 @@ def arm_reference() -> list[str]:
     from antagonist.model.activation_dynamics import ActivationDynamics
     from antagonist.model.arm.parameters import MUSCLE_NAMES, ArmLimits, ArmParams, ArmSegments, MomentArms
     from antagonist.model.parameters import LimitParams, MuscleParams
+    from antagonist.model.tendon import Tendon
 
-    top = ["schema", "name", "description", "duration", "arm", "output"]
+    top = ["schema", "name", "description", "duration", "arm", "solver", "output"]
     check_documented("an arm scenario's top level", top, accepted_keys(_probe({**_BASE, UNKNOWN: 1}), UNKNOWN))
     arm = [
         hand_row("arm.params", "table", "overrides of the default arm (Li & Todorov 2004) by key path, below"),
@@ -55,6 +56,7 @@ def arm_reference() -> list[str]:
     params += field_rows(ArmSegments, "arm.params.segments.") + field_rows(ArmLimits, "arm.params.limits.")
     params += field_rows(LimitParams, "arm.params.limits.stops.") + field_rows(MomentArms, "arm.params.moment_arms.")
     params += field_rows(ActivationDynamics, "arm.params.activation_dynamics.")
+    params += field_rows(Tendon, "arm.params.tendon.")
     muscles = field_rows(MuscleParams, "arm.params.muscles.NAME.", defaults=_muscle_default)
     initial = [
         hand_row("arm.initial.q", "list of 2 numbers", "shoulder and elbow angles, within the joints' ranges",
@@ -110,6 +112,10 @@ def arm_reference() -> list[str]:
              hand_row("arm.field.curl", "number", "b of the curl field B = [[0, b], [-b, 0]] (instead of matrix; "
                       "one number, for a sweep's axis)", unit="N s/m", allowed_="[-10000, 10000]")]  # fmt: skip
     _check("[arm.field]", field, {**_BASE, "arm": {**_BASE["arm"], "field": {UNKNOWN: 1}}}, f"arm.field.{UNKNOWN}")
+    solver = [hand_row("solver.dt", "number", "the RK4 step; it divides the controller's sample period (closed "
+                       "loop); with compliant tendons ([arm.params.tendon]) it must be stable for their fibre mode "
+                       "(the refusal names the largest)", unit="s", default=code(1e-4), allowed_="in (0, 0.01]")]
+    _check("an arm scenario's [solver]", solver, {**_BASE, "solver": {UNKNOWN: 1}}, f"solver.{UNKNOWN}")
     check_documented("an arm scenario's [output]", ["sample_rate"],
                      accepted_keys(_probe({**_BASE, "output": {UNKNOWN: 1}}), f"output.{UNKNOWN}"))  # fmt: skip
     return [
@@ -129,7 +135,9 @@ def arm_reference() -> list[str]:
         "defaults are the arm's (`arm_muscle`: Li & Todorov's maximal forces, the rest our choices). "
         "`activation_dynamics.*` switches on the one-joint model's activation law for all six muscles "
         "(the held activations or the controller's commands become the excitations u; the CSV adds "
-        "`u_<muscle>` beside the activation states `a_<muscle>`).\n",
+        "`u_<muscle>` beside the activation states `a_<muscle>`); `tendon.*` puts the one-joint model's "
+        "compliant tendon in series with each muscle (six fibre states; the CSV adds `fibre_<muscle>` [m]; "
+        "RK4 needs a small `solver.dt`).\n",
         table(params),
         table(muscles),
         "### arm.initial\n",
@@ -142,4 +150,6 @@ def arm_reference() -> list[str]:
         table(controller),
         "### arm.field\n",
         table(field),
+        "### solver (arm)\n",
+        table(solver),
     ]

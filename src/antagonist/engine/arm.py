@@ -39,6 +39,7 @@ from antagonist.errors import SimulationError, ValidationError
 from antagonist.model.activation_dynamics import ActivationDynamics, activation_rate_kernel
 from antagonist.model.arm.kernels import forward_dynamics_kernel
 from antagonist.model.arm.parameters import ArmParams
+from antagonist.model.arm.tendon import check_tendon_step, fibre_start_kernel, tendon_rates_kernel
 from antagonist.validation import Bounds, check_activation, check_array, check_number
 
 __all__ = ["ArmLoopRun", "ArmRun", "arm_dynamic_rates", "arm_rates", "run_arm_rk4", "simulate_arm"]
@@ -64,33 +65,43 @@ def arm_dynamic_rates(x, u, tau, ac, adc, out):
 
 
 @loop_kernel
-def _stage(x, act, tau, ac, adc, out):
-    if adc.model == 0.0:
+def arm_tendon_rates(x, u, tau, ac, adc, tc, out):
+    """Write dx/dt of x = (q1, q2, q̇1, q̇2, [a_1..a_6,] ΔL_f,1..ΔL_f,6) into ``out``: compliant tendons
+    (:func:`~antagonist.model.arm.tendon.tendon_rates_kernel`), with or without activation dynamics."""
+    tendon_rates_kernel(x, u, tau[0], tau[1], ac, adc, tc, out)
+
+
+@loop_kernel
+def _stage(x, act, tau, ac, adc, tc, out):
+    if tc.model != 0.0:
+        arm_tendon_rates(x, act, tau, ac, adc, tc, out)
+    elif adc.model == 0.0:
         arm_rates(x, act, tau, ac, out)
     else:
         arm_dynamic_rates(x, act, tau, ac, adc, out)
 
 
 @loop_kernel
-def run_arm_rk4(x0, act, tau, dt, n_steps, record_every, ac, adc, out):
-    """Classical RK4 from ``x0`` (4 states, or 10 with activation dynamics ``adc`` on); every
-    ``record_every``-th state into the rows of ``out``. ``act``: held activations, or excitations."""
+def run_arm_rk4(x0, act, tau, dt, n_steps, record_every, ac, adc, tc, out):
+    """Classical RK4 from ``x0`` (4 states, 6 more with activation dynamics ``adc`` on, 6 more with
+    compliant tendons ``tc``); every ``record_every``-th state into the rows of ``out``. ``act``:
+    held activations, or excitations."""
     n = x0.size
     x = x0.copy()
     k1, k2, k3, k4, y = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     out[0] = x
     row = 1
     for step in range(1, n_steps + 1):
-        _stage(x, act, tau, ac, adc, k1)
+        _stage(x, act, tau, ac, adc, tc, k1)
         for i in range(n):
             y[i] = x[i] + 0.5 * dt * k1[i]
-        _stage(y, act, tau, ac, adc, k2)
+        _stage(y, act, tau, ac, adc, tc, k2)
         for i in range(n):
             y[i] = x[i] + 0.5 * dt * k2[i]
-        _stage(y, act, tau, ac, adc, k3)
+        _stage(y, act, tau, ac, adc, tc, k3)
         for i in range(n):
             y[i] = x[i] + dt * k3[i]
-        _stage(y, act, tau, ac, adc, k4)
+        _stage(y, act, tau, ac, adc, tc, k4)
         for i in range(n):
             x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
         if step % record_every == 0:
@@ -103,7 +114,8 @@ class ArmRun:
     """A run of the arm: ``t`` (n,) [s], ``q`` (n, 2) [rad], ``qdot`` (n, 2) [rad/s].
 
     ``a`` (n, 6): the muscles' activation states with activation dynamics on (the held
-    ``activations`` are then the excitations u), None without.
+    ``activations`` are then the excitations u), None without; ``fibres`` (n, 6) [m]: the
+    fibre length deviations ΔL_f,i with compliant tendons, None with rigid ones.
     """
 
     t: np.ndarray
@@ -111,8 +123,9 @@ class ArmRun:
     qdot: np.ndarray
     method: str
     a: np.ndarray | None = None
+    fibres: np.ndarray | None = None
 
-    units: ClassVar[dict[str, str]] = {"t": "s", "q": "rad", "qdot": "rad/s", "a": ""}
+    units: ClassVar[dict[str, str]] = {"t": "s", "q": "rad", "qdot": "rad/s", "a": "", "fibres": "m"}
 
 
 def simulate_arm(
@@ -177,6 +190,7 @@ def simulate_arm(
         arm = dataclasses.replace(arm, activation_dynamics=activation_dynamics)
     dynamic = arm.activation_dynamics.enabled
     adc = arm.activation_dynamics.constants()
+    tc = arm.tendon.constants()
     if a0 is not None and not dynamic:
         raise ValidationError("a0", "initial activations need activation dynamics (ActivationDynamics(model=...))")
     x0 = np.concatenate([check_array("q0", q0, Bounds(), "rad"), check_array("qdot0", qdot0, Bounds(), "rad/s")])
@@ -194,20 +208,19 @@ def simulate_arm(
         return _closed_loop(arm, controller, x0, tau, duration, method, dt, hand_field, start)
     if hand_field is not None:
         raise ValidationError("hand_field", "a hand force field needs the closed loop (give a controller)")
-    if dynamic:
-        x0 = np.concatenate([x0, act if start is None else start])
-    ac = arm.constants()
+    ac, tc = arm.constants(), arm.tendon.constants()
+    x0 = open_loop_start(x0, act, start, ac, adc, tc)
     if method == "rk4":
         dt = check_number("dt", dt, Bounds(gt=0.0), "s")
         n_steps = max(1, round(duration / dt))
         dt = duration / n_steps
+        check_tendon_step(arm, dt, "dt")
         every = (
             1 if record_dt is None else max(1, round(check_number("record_dt", record_dt, Bounds(gt=0.0), "s") / dt))
         )
         out = np.empty((n_steps // every + 1, x0.size))
-        run_arm_rk4(x0, act, tau, dt, n_steps, every, ac, adc, out)
-        t = np.arange(out.shape[0]) * (every * dt)
-        return ArmRun(t, out[:, :2].copy(), out[:, 2:4].copy(), "rk4", out[:, 4:].copy() if dynamic else None)
+        run_arm_rk4(x0, act, tau, dt, n_steps, every, ac, adc, tc, out)
+        return _arm_run(np.arange(out.shape[0]) * (every * dt), out, "rk4", arm)
     from scipy.integrate import solve_ivp
 
     record = 1e-3 if record_dt is None else check_number("record_dt", record_dt, Bounds(gt=0.0), "s")
@@ -217,13 +230,35 @@ def simulate_arm(
     rates = np.empty(x0.size)
 
     def rhs(_t, x):
-        _stage(np.ascontiguousarray(x), act, tau, ac, adc, rates)
+        _stage(np.ascontiguousarray(x), act, tau, ac, adc, tc, rates)
         return rates.copy()
 
     sol = solve_ivp(rhs, (0.0, duration), x0, method=method, t_eval=t_eval, rtol=rtol, atol=atol)
     if not sol.success:
         raise SimulationError(f"the arm run with {method} failed: {sol.message}")
-    return ArmRun(sol.t, sol.y[:2].T.copy(), sol.y[2:4].T.copy(), method, sol.y[4:].T.copy() if dynamic else None)
+    return _arm_run(sol.t, sol.y.T, method, arm)
+
+
+def open_loop_start(x0, act, a0, ac, adc, tc) -> np.ndarray:
+    """The open loop's initial state: (q, q̇), then a (``a0``, default the held ``act``) with activation
+    dynamics, then the fibres at rest in balance with their tendons with compliant tendons."""
+    parts = [x0]
+    if adc.model != 0.0:
+        parts.append(act if a0 is None else np.asarray(a0, dtype=float))
+    if tc.model != 0.0:
+        parts.append(np.full(6, np.nan))
+    x = np.ascontiguousarray(np.concatenate(parts))
+    if tc.model != 0.0:
+        fibre_start_kernel(x, np.ascontiguousarray(x[4:10]) if adc.model != 0.0 else act, x.size - 6, ac, tc)
+    return x
+
+
+def _arm_run(t, states, method, arm) -> ArmRun:
+    """An :class:`ArmRun` from the states (n, 4 [+ 6] [+ 6]) at times ``t``."""
+    dynamic, tendon = arm.activation_dynamics.enabled, arm.tendon.enabled
+    a = states[:, 4:10].copy() if dynamic else None
+    fibres = states[:, -6:].copy() if tendon else None
+    return ArmRun(t, states[:, :2].copy(), states[:, 2:4].copy(), method, a, fibres)
 
 
 def _closed_loop(arm, controller, x0, tau, duration, method, dt, hand_field, a0):
@@ -236,6 +271,7 @@ def _closed_loop(arm, controller, x0, tau, duration, method, dt, hand_field, a0)
     substeps = round(period / dt)
     if abs(substeps * dt - period) > 1e-9 * period:
         raise ValidationError("dt", f"must divide the controller's sample period {period:g} s, got {dt:g} s")
+    check_tendon_step(arm, dt, "dt")
     field = np.zeros((2, 2)) if hand_field is None else check_array("hand_field", hand_field, Bounds(), "N s/m")
     if field.shape != (2, 2):
         raise ValidationError("hand_field", f"must be a 2 x 2 matrix [N s/m], got shape {field.shape}")

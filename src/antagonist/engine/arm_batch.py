@@ -28,8 +28,8 @@ from numba.typed import List
 from antagonist._jit import parallel_kernel
 from antagonist.control.arm_controller import ArmControllerSpec
 from antagonist.control.kernels import CONTROLLER_SIGNALS
-from antagonist.engine.arm import run_arm_rk4
-from antagonist.engine.arm_loop import arm_divergence_message, loop_inputs, loop_samples, run_loop_kernel
+from antagonist.engine.arm import open_loop_start, run_arm_rk4
+from antagonist.engine.arm_loop import arm_divergence_message, loop_inputs, loop_samples, loop_start, run_loop_kernel
 from antagonist.errors import ValidationError
 from antagonist.model.activation_dynamics import ActivationDynamics
 from antagonist.model.arm.parameters import ArmParams
@@ -47,16 +47,16 @@ _MB = 1e6
 @parallel_kernel
 def _open_many(x0s, acts, taus, dt, n_steps, every, records, out):
     for i in prange(x0s.shape[0]):
-        ac, adc = records[0]
-        run_arm_rk4(x0s[i], acts[i], taus[i], dt, n_steps, every, ac, adc, out[i])
+        ac, adc, tc = records[0]
+        run_arm_rk4(x0s[i], acts[i], taus[i], dt, n_steps, every, ac, adc, tc, out[i])
 
 
 @parallel_kernel
 def _closed_many(x0s, taus, fields, start, substeps, n, records, traj, kref1, kref2, coact, ring, limit, xs, acts, sig,
                  status):  # fmt: skip
     for i in prange(x0s.shape[0]):
-        ac, adc, ccs, lc = records[0]
-        code, joint, k = run_loop_kernel(x0s[i], taus[i], fields[i], start, substeps, n, ac, adc, ccs, lc, traj,
+        ac, adc, tc, ccs, lc = records[0]
+        code, joint, k = run_loop_kernel(x0s[i], taus[i], fields[i], start, substeps, n, ac, adc, tc, ccs, lc, traj,
                                          kref1, kref2, coact, ring, limit, xs[i], acts[i], sig[i])  # fmt: skip
         status[i, 0], status[i, 1], status[i, 2] = code, joint, k
 
@@ -66,7 +66,8 @@ class ArmBatchRun:
     """The runs of :func:`simulate_arm_batch` on one time axis.
 
     ``t`` (m,) [s]; ``q``, ``qdot`` (n, m, 2) [rad, rad/s], n the variants; ``a`` (n, m, 6) the
-    activation states with activation dynamics, else None; closed loop only (else None):
+    activation states with activation dynamics, else None; ``fibres`` (n, m, 6) [m] the fibre
+    length deviations with compliant tendons, else None; closed loop only (else None):
     ``activations`` (n, m, 6) the commands, ``controller`` (n, m, 2, 10) each joint's
     CONTROLLER_SIGNALS. ``errors``: per variant, "" if it ran, else why it stopped (its rows
     from there are NaN). ``info``: wall time [s], threads, variants.
@@ -76,6 +77,7 @@ class ArmBatchRun:
     q: np.ndarray
     qdot: np.ndarray
     a: np.ndarray | None = None
+    fibres: np.ndarray | None = None
     activations: np.ndarray | None = None
     controller: np.ndarray | None = None
     errors: tuple[str, ...] = ()
@@ -187,13 +189,18 @@ def simulate_arm_batch(
         simulate_arm(arm, q[0], w[0], act[0], duration=min(duration, dt), **first)
     if activation_dynamics is not None:
         arm = dataclasses.replace(arm, activation_dynamics=activation_dynamics)
-    dynamic = arm.activation_dynamics.enabled
-    x0 = np.column_stack([q, w] + ([act if starts is None else starts] if dynamic and not closed else []))
-    if closed and dynamic:
-        x0 = np.column_stack([x0, np.zeros((n, 6)) if starts is None else starts])
+    # each variant's initial state as simulate_arm makes it (fibres at rest, start activations)
+    if closed:
+        x0 = np.array([loop_start(arm, np.concatenate([q[i], w[i]]), None if starts is None else starts[i])
+                       for i in range(n)])  # fmt: skip
+    else:
+        ac, adc, tc = arm.constants(), arm.activation_dynamics.constants(), arm.tendon.constants()
+        x0 = np.array([open_loop_start(np.concatenate([q[i], w[i]]), act[i], None if starts is None else starts[i],
+                                       ac, adc, tc) for i in range(n)])  # fmt: skip
     x0 = np.ascontiguousarray(x0)
+    start = arm.activation_dynamics.enabled and starts is None
     return (_closed if closed else _open)(arm, controller, x0, act, tau, fields if closed else None, duration, dt,
-                                          record_dt, dynamic and starts is None, max_memory)  # fmt: skip
+                                          record_dt, start, max_memory)  # fmt: skip
 
 
 def _check_memory(values: float, max_memory: float):
@@ -211,12 +218,11 @@ def _open(arm, _controller, x0, act, tau, _fields, duration, dt, record_dt, _sta
     _check_memory(x0.shape[0] * rows * x0.shape[1], max_memory)
     out = np.empty((x0.shape[0], rows, x0.shape[1]))
     start = _time.perf_counter()
-    _open_many(x0, act, tau, dt, n_steps, every, List([(arm.constants(), arm.activation_dynamics.constants())]), out)
+    records = List([(arm.constants(), arm.activation_dynamics.constants(), arm.tendon.constants())])
+    _open_many(x0, act, tau, dt, n_steps, every, records, out)
     wall = _time.perf_counter() - start
-    dynamic = x0.shape[1] > 4
     return ArmBatchRun(np.arange(rows) * (every * dt), out[:, :, :2].copy(), out[:, :, 2:4].copy(),
-                       out[:, :, 4:].copy() if dynamic else None, errors=("",) * x0.shape[0],
-                       info=_info(wall, x0.shape[0]))  # fmt: skip
+                       *_parts(arm, out), errors=("",) * x0.shape[0], info=_info(wall, x0.shape[0]))  # fmt: skip
 
 
 def _closed(arm, controller, x0, _act, tau, fields, duration, dt, _record_dt, start_at_command, max_memory):
@@ -229,8 +235,8 @@ def _closed(arm, controller, x0, _act, tau, fields, duration, dt, _record_dt, st
     status = np.zeros((n, 3), dtype=np.int64)
     flat = np.ascontiguousarray(fields.reshape(n, 4))
     begin = _time.perf_counter()
-    ac, adc, ccs, lc, *tables = loop_inputs(arm, controller)
-    _closed_many(x0, tau, flat, start_at_command, substeps, m, List([(ac, adc, ccs, lc)]), *tables, xs, acts, sig,
+    ac, adc, tc, ccs, lc, *tables = loop_inputs(arm, controller)
+    _closed_many(x0, tau, flat, start_at_command, substeps, m, List([(ac, adc, tc, ccs, lc)]), *tables, xs, acts, sig,
                  status)  # fmt: skip
     wall = _time.perf_counter() - begin
     errors = []
@@ -241,9 +247,15 @@ def _closed(arm, controller, x0, _act, tau, fields, duration, dt, _record_dt, st
         errors.append(arm_divergence_message(controller, int(code), int(joint), int(k), xs[i, k], sig[i, k]))
         xs[i, k + 1 :], acts[i, k + 1 :], sig[i, k + 1 :] = np.nan, np.nan, np.nan
     t = np.arange(m) * controller.constants()[0][0].dt
-    dynamic = nx > 4
-    return ArmBatchRun(t, xs[:, :m, :2].copy(), xs[:, :m, 2:4].copy(), xs[:, :m, 4:].copy() if dynamic else None,
-                       acts, sig, tuple(errors), _info(wall, n))  # fmt: skip
+    a, fibres = _parts(arm, xs[:, :m])
+    return ArmBatchRun(t, xs[:, :m, :2].copy(), xs[:, :m, 2:4].copy(), a, fibres, acts, sig, tuple(errors),
+                       _info(wall, n))  # fmt: skip
+
+
+def _parts(arm, states):
+    """(a, fibres) of the states (n, m, 4 [+ 6] [+ 6]), None where the arm has no such part."""
+    a = states[:, :, 4:10].copy() if arm.activation_dynamics.enabled else None
+    return a, (states[:, :, -6:].copy() if arm.tendon.enabled else None)
 
 
 def _info(wall: float, n: int) -> dict:

@@ -30,6 +30,7 @@ from antagonist.control.kernels import CONTROLLER_SIGNALS, divergence_message
 from antagonist.errors import SimulationError
 from antagonist.model.activation_dynamics import activation_rate_kernel
 from antagonist.model.arm.kernels import forward_dynamics_kernel, jacobian_kernel
+from antagonist.model.arm.tendon import fibre_start_kernel, tendon_rates_kernel
 
 __all__ = [
     "ArmLoopRun",
@@ -52,8 +53,11 @@ def field_torque_kernel(q1, q2, w1, w2, tau, field, ac):
 
 
 @loop_kernel
-def _rates(x, act, tau, field, ac, adc, out):
+def _rates(x, act, tau, field, ac, adc, tc, out):
     t1, t2 = field_torque_kernel(x[0], x[1], x[2], x[3], tau, field, ac)
+    if tc.model != 0.0:  # compliant tendons (and activation dynamics, if on)
+        tendon_rates_kernel(x, act, t1, t2, ac, adc, tc, out)
+        return
     out[0] = x[2]
     out[1] = x[3]
     if adc.model == 0.0:
@@ -66,12 +70,13 @@ def _rates(x, act, tau, field, ac, adc, out):
 
 
 @loop_kernel
-def run_loop_kernel(x0, tau, field, start_at_command, substeps, n_samples, ac, adc, ccs, lc, traj, kref1, kref2, coact,
-                    ring_size, limit, xs, acts, sig):  # fmt: skip
+def run_loop_kernel(x0, tau, field, start_at_command, substeps, n_samples, ac, adc, tc, ccs, lc, traj, kref1, kref2,
+                    coact, ring_size, limit, xs, acts, sig):  # fmt: skip
     """Fill xs (n+1, 4 or 10), acts (n, 6), sig (n, 2, 10); return (code, joint, sample) (code 0: finished).
 
     With activation dynamics and ``start_at_command``, the activation states start at the
-    first command (the excitations u(0)).
+    first command (the excitations u(0)); with compliant tendons, fibre states given as NaN
+    start at rest in balance with their tendons at the first activations.
     """
     dt_c = ccs[0].dt
     h = dt_c / substeps
@@ -89,23 +94,26 @@ def run_loop_kernel(x0, tau, field, start_at_command, substeps, n_samples, ac, a
         arm_controller_step_kernel(k * dt_c, x, measured, ac, ccs, lc, traj, kref1, kref2, coact, state, ring, act,
                                    sig[k])  # fmt: skip
         acts[k] = act
-        if k == 0 and start_at_command:
-            x[4:] = act
+        if k == 0:
+            if start_at_command:
+                x[4:10] = act
+            if tc.model != 0.0:  # fibres at rest with their tendons, at the first activations
+                fibre_start_kernel(x, x[4:10] if adc.model != 0.0 else act, nx - 6, ac, tc)
             xs[0] = x
         code, joint = arm_divergence_kernel(x, sig[k], limit)
         if code != 0:
             return code, joint, k
         for _ in range(substeps):
-            _rates(x, act, tau, field, ac, adc, k1)
+            _rates(x, act, tau, field, ac, adc, tc, k1)
             for i in range(nx):
                 y[i] = x[i] + 0.5 * h * k1[i]
-            _rates(y, act, tau, field, ac, adc, k2)
+            _rates(y, act, tau, field, ac, adc, tc, k2)
             for i in range(nx):
                 y[i] = x[i] + 0.5 * h * k2[i]
-            _rates(y, act, tau, field, ac, adc, k3)
+            _rates(y, act, tau, field, ac, adc, tc, k3)
             for i in range(nx):
                 y[i] = x[i] + h * k3[i]
-            _rates(y, act, tau, field, ac, adc, k4)
+            _rates(y, act, tau, field, ac, adc, tc, k4)
             for i in range(nx):
                 x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
         xs[k + 1] = x
@@ -120,7 +128,8 @@ class ArmLoopRun:
     ``activations`` (n, 6) the commands sent there (MUSCLE_NAMES order; with activation
     dynamics the excitations u); ``controller`` (n, 2, 10) each joint's CONTROLLER_SIGNALS
     (:meth:`signal`); ``a`` (n, 6) the activation states at the samples with activation
-    dynamics on, else None.
+    dynamics on, else None; ``fibres`` (n, 6) [m] the fibre length deviations with compliant
+    tendons, else None.
     """
 
     t: np.ndarray
@@ -130,8 +139,10 @@ class ArmLoopRun:
     controller: np.ndarray
     method: str = "rk4"
     a: np.ndarray | None = None
+    fibres: np.ndarray | None = None
 
-    units: ClassVar[dict[str, str]] = {"t": "s", "q": "rad", "qdot": "rad/s", "activations": "", "a": ""}
+    units: ClassVar[dict[str, str]] = {"t": "s", "q": "rad", "qdot": "rad/s", "activations": "", "a": "",
+                                       "fibres": "m"}  # fmt: skip
 
     def signal(self, name: str, joint: int) -> np.ndarray:
         """One controller signal (CONTROLLER_SIGNALS: reference, ..., k_star, k_comp, a_k) of joint 0 or 1."""
@@ -144,8 +155,8 @@ def loop_inputs(arm, controller: ArmControllerSpec):
     """The arguments of :func:`run_loop_kernel` that come from the arm and the controller, in its order."""
     ccs, lc = controller.constants()
     kref = [np.ascontiguousarray(r.table()) for r in controller.stiffness]
-    return (arm.constants(), arm.activation_dynamics.constants(), ccs, lc, controller.trajectory.table(), kref[0],
-            kref[1], controller.coactivation_table(), controller.window_samples,
+    return (arm.constants(), arm.activation_dynamics.constants(), arm.tendon.constants(), ccs, lc,
+            controller.trajectory.table(), kref[0], kref[1], controller.coactivation_table(), controller.window_samples,
             controller.options.activation_limit)  # fmt: skip
 
 
@@ -164,18 +175,30 @@ def run_arm_loop(arm, controller: ArmControllerSpec, x0, tau, field, duration: f
     With ``arm.activation_dynamics`` on, ``a0`` (6,) are the initial activation states, or
     None to start them at the first command.
     """
-    dynamic = arm.activation_dynamics.enabled
-    if dynamic:
-        x0 = np.concatenate([x0, np.zeros(6) if a0 is None else np.asarray(a0, dtype=float)])
+    x0 = loop_start(arm, x0, a0)
     n = loop_samples(controller, duration)
     xs, acts, sig = np.empty((n + 1, x0.size)), np.zeros((n, 6)), np.zeros((n, 2, len(CONTROLLER_SIGNALS)))
     field = np.ascontiguousarray(field, dtype=float).reshape(4)
-    code, joint, k = run_loop_kernel(x0, tau, field, dynamic and a0 is None, substeps, n, *loop_inputs(arm, controller),
-                                     xs, acts, sig)  # fmt: skip
+    start = arm.activation_dynamics.enabled and a0 is None
+    code, joint, k = run_loop_kernel(x0, tau, field, start, substeps, n, *loop_inputs(arm, controller), xs, acts,
+                                     sig)  # fmt: skip
     if code != 0:
         raise SimulationError(arm_divergence_message(controller, int(code), int(joint), int(k), xs[k], sig[k]))
     t = np.arange(n) * controller.constants()[0][0].dt
-    return ArmLoopRun(t, xs[:n, :2].copy(), xs[:n, 2:4].copy(), acts, sig, a=xs[:n, 4:].copy() if dynamic else None)
+    a = xs[:n, 4:10].copy() if arm.activation_dynamics.enabled else None
+    fibres = xs[:n, -6:].copy() if arm.tendon.enabled else None
+    return ArmLoopRun(t, xs[:n, :2].copy(), xs[:n, 2:4].copy(), acts, sig, a=a, fibres=fibres)
+
+
+def loop_start(arm, x0, a0=None) -> np.ndarray:
+    """The closed loop's initial state: (q, q̇), then a (``a0``, or zeros that the first command replaces)
+    with activation dynamics, then NaN fibres (set at rest in the loop) with compliant tendons."""
+    parts = [x0]
+    if arm.activation_dynamics.enabled:
+        parts.append(np.zeros(6) if a0 is None else np.asarray(a0, dtype=float))
+    if arm.tendon.enabled:
+        parts.append(np.full(6, np.nan))
+    return np.ascontiguousarray(np.concatenate(parts))
 
 
 def loop_samples(controller: ArmControllerSpec, duration: float) -> int:

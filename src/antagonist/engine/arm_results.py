@@ -4,9 +4,11 @@
 scenario's values (nothing else: the same arrays, bit for bit). :class:`ArmScenarioResult`
 holds the run and its signals at the scenario's ``sample_rate``: :data:`ARM_SIGNAL_UNITS`
 names them (the joints' state, the hand, the six activations (with activation dynamics the
-states a_i, and beside them the excitations ``u_<muscle>``), the joint stiffness K_q and
+states a_i, and beside them the excitations ``u_<muscle>``; with compliant tendons the fibre
+length deviations ``fibre_<muscle>``), the joint stiffness K_q and
 the ellipse of the endpoint stiffness K_x = J⁻ᵀ K_q J⁻¹, both the closed form at rest at the
-instantaneous posture and activations, without the hand field's force), and
+instantaneous posture and activations, without the hand field's force; with compliant tendons
+still the rigid-tendon closed forms), and
 :meth:`ArmScenarioResult.summary` gives the final hand error and the maximum deviation from
 the straight path.
 """
@@ -94,14 +96,15 @@ class ArmScenarioResult:
         return np.broadcast_to(np.asarray(self.scenario.activations, dtype=float), (self.run.t.size, 6))
 
     def signal_units(self) -> dict[str, str]:
-        """The CSV's columns and units: :data:`ARM_SIGNAL_UNITS`, and the excitations ``u_<muscle>``
-        after the activations when the arm has activation dynamics."""
-        if self.run.a is None:
-            return dict(ARM_SIGNAL_UNITS)
+        """The CSV's columns and units: :data:`ARM_SIGNAL_UNITS`, with the excitations ``u_<muscle>``
+        after the activations when the arm has activation dynamics, then the fibre length deviations
+        ``fibre_<muscle>`` [m] when it has compliant tendons."""
         names = list(ARM_SIGNAL_UNITS)
         at = names.index(f"a_{MUSCLE_NAMES[-1]}") + 1
-        names[at:at] = [f"u_{m}" for m in MUSCLE_NAMES]
-        return {n: ARM_SIGNAL_UNITS.get(n, "") for n in names}
+        extra = [f"u_{m}" for m in MUSCLE_NAMES] if self.run.a is not None else []
+        extra += [f"fibre_{m}" for m in MUSCLE_NAMES] if self.run.fibres is not None else []
+        names[at:at] = extra
+        return {n: ARM_SIGNAL_UNITS.get(n, "m" if n.startswith("fibre_") else "") for n in names}
 
     def hand(self) -> np.ndarray:
         """(n, 2) hand position [m] (shoulder at the origin)."""
@@ -122,6 +125,8 @@ class ArmScenarioResult:
         if r.a is not None:
             u = self.excitations()[::every]
             out.update({f"u_{m}": u[:, i] for i, m in enumerate(MUSCLE_NAMES)})
+        if r.fibres is not None:
+            out.update({f"fibre_{m}": r.fibres[::every, i] for i, m in enumerate(MUSCLE_NAMES)})
         out.update({"k11": k[:, 0, 0], "k12": k[:, 0, 1], "k22": k[:, 1, 1]})
         out.update({"ellipse_major": ellipse.major, "ellipse_minor": ellipse.minor,
                     "ellipse_orientation": ellipse.orientation})  # fmt: skip

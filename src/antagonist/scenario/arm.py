@@ -43,6 +43,7 @@ from antagonist.errors import ValidationError
 from antagonist.keypaths import check_tree, flatten_keys
 from antagonist.model.arm import api
 from antagonist.model.arm.parameters import MUSCLE_NAMES, ArmParams
+from antagonist.model.arm.tendon import check_tendon_step
 from antagonist.model.parameters import replace_path
 from antagonist.scenario.bundled import resolve_file
 from antagonist.scenario.controller_table import _reference
@@ -53,12 +54,12 @@ from antagonist.validation import Bounds, check_number
 
 __all__ = ["ARM_DT", "ArmReach", "ArmScenario", "arm_scenario_from_dict", "is_arm_scenario", "read_arm_scenario"]
 
-#: The RK4 step of an arm scenario's run [s] (simulate_arm's default).
+#: The RK4 step of an arm scenario's run [s] (simulate_arm's default; ``[solver] dt`` changes it).
 ARM_DT = 1e-4
 #: The central posture [rad] (shoulder 45°, elbow 90°): the default initial posture.
 CENTRE = (math.pi / 4, math.pi / 2)
 
-_TOP = ("schema", "name", "description", "duration", "arm", "output")
+_TOP = ("schema", "name", "description", "duration", "arm", "solver", "output")
 _ARM = ("params", "initial", "activation", "controller", "field")
 _CONTROLLER = ("mode", "biarticular", "stiffness", "stiffness_matrix", "gains", "adaptation", "load_offset",
                "sample_rate", "reach", "reference", "coactivation", "feed_forward_origin")  # fmt: skip
@@ -150,10 +151,11 @@ def arm_scenario_from_dict(data: dict[str, Any]) -> ArmScenario:
         for j, reference in enumerate(controller.stiffness):
             check_stiffness_stays_positive(reference, duration, f"arm.controller.stiffness[{j}]")
     field = _field(table["field"], controller) if "field" in table else None
+    dt = _step(data.get("solver", {}), arm, controller)
     output = data.get("output", {})
     require_table("output", output)
     reject_unknown("output", output, ("sample_rate",))
-    rate = 1.0 / ARM_DT if controller is None else controller.options.sample_rate
+    rate = 1.0 / dt if controller is None else controller.options.sample_rate
     sample_rate = check_number("output.sample_rate", output.get("sample_rate", min(rate, 1000.0)),
                                Bounds(gt=0.0, le=rate), "Hz")  # fmt: skip
     every = rate / sample_rate
@@ -161,7 +163,21 @@ def arm_scenario_from_dict(data: dict[str, Any]) -> ArmScenario:
         what = "the RK4 step's rate" if controller is None else "the controller's sample rate"
         raise ValidationError("output.sample_rate", f"must divide {what} {rate:g} Hz, got {sample_rate:g}")
     return ArmScenario(name, description, arm, label, q0, qdot0, duration, activations, controller, reach, field,
-                       sample_rate, stiffness_matrix=matrix)  # fmt: skip
+                       sample_rate, dt, stiffness_matrix=matrix)  # fmt: skip
+
+
+def _step(table, arm: ArmParams, controller) -> float:
+    """``[solver] dt`` [s]: the RK4 step (default :data:`ARM_DT`); it divides the controller's sample
+    period, and with compliant tendons it must be stable for their fibre mode."""
+    require_table("solver", table)
+    reject_unknown("solver", table, ("dt",))
+    dt = check_number("solver.dt", table.get("dt", ARM_DT), Bounds(gt=0.0, le=1e-2), "s")
+    if controller is not None:
+        period = 1.0 / controller.options.sample_rate
+        if dt > period or abs(round(period / dt) * dt - period) > 1e-9 * period:
+            raise ValidationError("solver.dt", f"must divide the controller's sample period {period:g} s, got {dt:g}")
+    check_tendon_step(arm, dt, "solver.dt")
+    return dt
 
 
 def _params(table) -> tuple[ArmParams, str]:

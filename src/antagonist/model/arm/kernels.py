@@ -213,6 +213,12 @@ def stop_torque_kernel(q, w, lo, hi, ac):
 def forward_dynamics_kernel(q1, q2, w1, w2, act, tau1, tau2, ac):
     """q̈ = M⁻¹ (R F + τ_stop + τ_ext − c − g) [rad/s²]; (tau1, tau2) the external joint torques [Nm]."""
     t1, t2 = muscle_torques_kernel(q1, q2, w1, w2, act, ac)
+    return links_acceleration_kernel(q1, q2, w1, w2, t1, t2, tau1, tau2, ac)
+
+
+@inline_kernel
+def links_acceleration_kernel(q1, q2, w1, w2, t1, t2, tau1, tau2, ac):
+    """q̈ = M⁻¹ (τ_m + τ_stop + τ_ext − c − g) [rad/s²] for the muscle torques (t1, t2) [Nm]."""
     c1, c2 = coriolis_kernel(q2, w1, w2, ac)
     g1, g2 = gravity_kernel(q1, q2, ac)
     b1 = t1 + stop_torque_kernel(q1, w1, ac.q1_min, ac.q1_max, ac) + tau1 - c1 - g1

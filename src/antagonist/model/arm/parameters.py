@@ -47,6 +47,7 @@ from antagonist.model.activation_dynamics import ActivationDynamics
 from antagonist.model.arm.kernels import ArmConstants
 from antagonist.model.curves import FAMILIES, muscle_record
 from antagonist.model.parameters import LimitParams, MuscleParams
+from antagonist.model.tendon import Tendon
 from antagonist.validation import Bounds, Validated, param
 
 __all__ = ["MUSCLE_NAMES", "ArmLimits", "ArmParams", "ArmSegments", "MomentArms", "arm_muscle", "li_todorov_arm"]
@@ -209,7 +210,10 @@ class ArmParams(Validated):
     With ``activation_dynamics`` on, each muscle's activation a_i is a state that follows its
     excitation u_i by the one-joint model's law (:mod:`antagonist.model.activation_dynamics`,
     the same kernel and time constants for all six); the arm's state is then
-    (q1, q2, q̇1, q̇2, a_1..a_6).
+    (q1, q2, q̇1, q̇2, a_1..a_6). With a compliant ``tendon`` each muscle is the one-joint
+    model's fibre in series with that tendon (:mod:`antagonist.model.tendon`'s kernels, the
+    same tendon for all six), and the six fibre length deviations ΔL_f,i are states too,
+    after the activations.
     """
 
     segments: ArmSegments = param(ArmSegments(), doc="the two links and gravity")
@@ -226,6 +230,11 @@ class ArmParams(Validated):
         ActivationDynamics(),
         source="docs/model.md, the two-joint arm",
         doc="excitation -> activation of all six muscles, as PlantParams.activation_dynamics (off: a = u)",
+    )
+    tendon: Tendon = param(
+        Tendon(),
+        source="docs/model.md, the two-joint arm",
+        doc="a compliant tendon in series with each of the six muscles, as PlantParams.tendon (off: rigid)",
     )
 
     def _check(self):

@@ -1,0 +1,112 @@
+"""Compliant tendons in the arm: each muscle the one-joint model's fibre in series with a tendon.
+
+With ``ArmParams.tendon`` on (:class:`~antagonist.model.tendon.Tendon`, the same for all six
+muscles), muscle i's musculotendon length deviation is the rigid arm's ΔL_i(q)
+(:func:`~antagonist.model.arm.kernels.muscle_length_kernel`), its fibre's deviation ΔL_f,i
+is a state, the tendon carries F_T,i = F_max,i f_T(ΔL_i − ΔL_f,i) and the fibre shortens at
+the V_f,i that carries it (:func:`~antagonist.model.tendon.tendon_unit_kernel`, the one-joint
+kernels unchanged); the joints feel τ = R(q) F_T and dΔL_f,i/dt = −V_f,i. The fibres start
+at rest in balance with their tendons (:func:`~antagonist.model.tendon.fibre_equilibrium_kernel`)
+unless given. The fibre mode is stiff where a muscle is inactive (only the fibre damping
+holds it): :func:`arm_fibre_mode_bound` gives RK4's worst case, as
+:func:`~antagonist.model.tendon.fibre_mode_bound` does for one joint.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from antagonist._jit import inline_kernel, loop_kernel
+from antagonist.errors import ValidationError
+from antagonist.model.activation_dynamics import activation_rate_kernel
+from antagonist.model.arm.kernels import N_MUSCLES, links_acceleration_kernel, moment_arm_kernel, muscle_length_kernel
+from antagonist.model.tendon import _unit_mode, fibre_equilibrium_kernel, tendon_unit_kernel
+
+__all__ = [
+    "RK4_STABILITY",
+    "arm_fibre_mode_bound",
+    "check_tendon_step",
+    "fibre_start_kernel",
+    "tendon_forward_dynamics_kernel",
+    "tendon_rates_kernel",
+]
+
+#: Where classical RK4's stability region meets the negative real axis: h λ >= −2.7853.
+RK4_STABILITY = 2.785293563405282
+
+
+@inline_kernel
+def tendon_forward_dynamics_kernel(q1, q2, w1, w2, act, fibres, tau1, tau2, ac, tc, vf):
+    """q̈ [rad/s²] with compliant tendons; writes the fibres' shortening velocities V_f,i [m/s] into ``vf``."""
+    t1 = 0.0
+    t2 = 0.0
+    for i in range(N_MUSCLES):
+        f, vf[i] = tendon_unit_kernel(muscle_length_kernel(i, q1, q2, ac), fibres[i], act[i], ac.muscles[i], tc)
+        t1 += moment_arm_kernel(0, i, q1, ac) * f
+        t2 += moment_arm_kernel(1, i, q2, ac) * f
+    return links_acceleration_kernel(q1, q2, w1, w2, t1, t2, tau1, tau2, ac)
+
+
+@loop_kernel
+def tendon_rates_kernel(x, u, tau1, tau2, ac, adc, tc, out):
+    """Write dx/dt of x = (q1, q2, q̇1, q̇2, [a_1..a_6,] ΔL_f,1..ΔL_f,6) into ``out``.
+
+    ``u``: the excitations with activation dynamics (``adc`` on: a_i are states), else the
+    activations; (tau1, tau2) [Nm] the external joint torques.
+    """
+    out[0] = x[2]
+    out[1] = x[3]
+    at = 4
+    if adc.model != 0.0:
+        at = 10
+        for i in range(N_MUSCLES):
+            out[4 + i] = activation_rate_kernel(u[i], x[4 + i], adc)
+    act = x[4:10] if adc.model != 0.0 else u
+    vf = out[at:]
+    out[2], out[3] = tendon_forward_dynamics_kernel(x[0], x[1], x[2], x[3], act, x[at:], tau1, tau2, ac, tc, vf)
+    for i in range(N_MUSCLES):
+        out[at + i] = -vf[i]
+
+
+@loop_kernel
+def fibre_start_kernel(x, act, at, ac, tc):
+    """Set each fibre state x[at + i] that is NaN to its rest length in balance with the tendon at ``act``."""
+    for i in range(N_MUSCLES):
+        if math.isnan(x[at + i]):
+            x[at + i] = fibre_equilibrium_kernel(muscle_length_kernel(i, x[0], x[1], ac), act[i], ac.muscles[i], tc)
+
+
+def arm_fibre_mode_bound(arm) -> tuple[float, float]:
+    """(k [N/m], c [N s/m]) of the stiffest fibre mode c dΔL_f/dt = −k ΔL_f of the six muscles.
+
+    Each muscle's worst case is the one-joint bound's (inactive, only the damping holding the
+    fibre) at its largest musculotendon deviation over the joints' ranges (a 41 x 41 grid of
+    postures, corners included).
+    """
+    from antagonist.model.arm.api import arm_muscle_lengths
+
+    lim = arm.limits
+    grid = np.stack(np.meshgrid(np.linspace(lim.shoulder_min, lim.shoulder_max, 41),
+                                np.linspace(lim.elbow_min, lim.elbow_max, 41)), axis=-1)  # fmt: skip
+    longest = arm_muscle_lengths(arm, grid).reshape(-1, N_MUSCLES).max(axis=0)
+    modes = [_unit_mode(m, arm.tendon, float(d)) for m, d in zip(arm.muscles, longest, strict=True)]
+    return max(modes, key=lambda kc: kc[0] / kc[1])
+
+
+def check_tendon_step(arm, dt: float, key: str) -> None:
+    """Refuse an RK4 step ``dt`` [s] above the stable step 2.785 c/k of the tendons' fibre mode
+    (:func:`arm_fibre_mode_bound`); nothing to check with rigid tendons. ``key`` names the step."""
+    if not arm.tendon.enabled:
+        return
+    k, c = arm_fibre_mode_bound(arm)
+    stable = RK4_STABILITY * c / k
+    if dt > stable:
+        digits = 10.0 ** (math.floor(math.log10(stable)) - 1)
+        hint = math.floor(stable / digits) * digits
+        while hint > stable:  # the product's rounding
+            hint -= digits
+        raise ValidationError(key, f"RK4 steps of {dt:.3g} s are unstable for the compliant tendons' fibre mode (rate "
+                              f"up to {k / c:.3g} 1/s where only the fibre damping holds it): choose {key} <= "
+                              f"{hint:.2g} s, or (open loop, in Python) a stiff method such as 'Radau'")  # fmt: skip
