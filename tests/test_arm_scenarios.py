@@ -133,8 +133,9 @@ REFUSALS = [
     ({"arm.controller.mode": "y"}, (), "arm.controller.mode: must be one of 'joint', 'matrix', got 'y'"),
     ({"arm.controller.mode": "matrix"}, (),
      "arm.controller.coactivation: give a schedule exactly when mode = 'matrix'"),
-    ({"foo": 1}, (), "foo: unknown key; expected one of: schema, name, description, duration, arm, solver, output"),
-    ({"arm.bar": 1}, (), "arm.bar: unknown key; expected one of: params, initial, activation, controller, field"),
+    ({"foo": 1}, (), "foo: unknown key; expected one of: schema, name, description, duration, arm, output"),
+    ({"arm.bar": 1}, (),
+     "arm.bar: unknown key; expected one of: params, initial, activation, controller, field, solver"),
     ({"arm.controller.zzz": 1}, (),
      "arm.controller.zzz: unknown key; expected one of: mode, biarticular, stiffness, stiffness_matrix, gains, "
      "adaptation, load_offset, sample_rate, reach, reference, coactivation, feed_forward_origin"),

@@ -120,7 +120,7 @@ def reach_data():
 
 
 def test_a_scenario_switches_tendons_on(reach_data):
-    changes = {"arm.params.tendon.model": "degroote2016", "solver.dt": DT, "duration": 0.1}
+    changes = {"arm.params.tendon.model": "degroote2016", "arm.solver.dt": DT, "duration": 0.1}
     sc = arm_scenario_from_dict(with_changes(copy.deepcopy(reach_data), changes))
     assert sc.arm.tendon == TENDON
     assert sc.dt == DT
@@ -141,10 +141,10 @@ def test_a_scenario_switches_tendons_on(reach_data):
     ("changes", "message"),
     [
         ({"arm.params.tendon.model": "degroote2016"},
-         "solver.dt: RK4 steps of 0.0001 s are unstable for the compliant tendons' fibre mode"),
-        ({"solver.dt": 3e-4}, "solver.dt: must divide the controller's sample period 0.001 s, got 0.0003"),
-        ({"solver.dt": 0.0}, r"solver.dt: must be in \(0, 0.01\] \[s\], got 0"),
-        ({"solver.method": "Radau"}, "solver.method: unknown key; expected one of: dt"),
+         "arm.solver.dt: RK4 steps of 0.0001 s are unstable for the compliant tendons' fibre mode"),
+        ({"arm.solver.dt": 3e-4}, "arm.solver.dt: must divide the controller's sample period 0.001 s, got 0.0003"),
+        ({"arm.solver.dt": 0.0}, r"arm.solver.dt: must be in \(0, 0.01\] \[s\], got 0"),
+        ({"arm.solver.method": "Radau"}, "arm.solver.method: unknown key; expected one of: dt"),
         ({"arm.params.tendon.slack_length": -1.0}, r"arm.params.tendon.slack_length: must be in \(0, 10\] \[m\]"),
     ],
 )  # fmt: skip

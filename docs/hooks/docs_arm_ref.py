@@ -42,7 +42,7 @@ def arm_reference() -> list[str]:
     from antagonist.model.parameters import LimitParams, MuscleParams
     from antagonist.model.tendon import Tendon
 
-    top = ["schema", "name", "description", "duration", "arm", "solver", "output"]
+    top = ["schema", "name", "description", "duration", "arm", "output"]
     check_documented("an arm scenario's top level", top, accepted_keys(_probe({**_BASE, UNKNOWN: 1}), UNKNOWN))
     arm = [
         hand_row("arm.params", "table", "overrides of the default arm (Li & Todorov 2004) by key path, below"),
@@ -50,6 +50,7 @@ def arm_reference() -> list[str]:
         hand_row("arm.activation", "table", "held activations (open loop); exactly one of activation and controller"),
         hand_row("arm.controller", "table", "the arm's controller (closed loop) instead"),
         hand_row("arm.field", "table", "a velocity-dependent hand force F = B v (closed loop only)", default="none"),
+        hand_row("arm.solver", "table", "the RK4 step, below", default="dt = 1e-4 s"),
     ]
     _check("[arm]", arm, {**_BASE, "arm": {**_BASE["arm"], UNKNOWN: 1}}, f"arm.{UNKNOWN}")
     params = field_rows(ArmParams, "arm.params.", skip=("muscles",))
@@ -112,10 +113,11 @@ def arm_reference() -> list[str]:
              hand_row("arm.field.curl", "number", "b of the curl field B = [[0, b], [-b, 0]] (instead of matrix; "
                       "one number, for a sweep's axis)", unit="N s/m", allowed_="[-10000, 10000]")]  # fmt: skip
     _check("[arm.field]", field, {**_BASE, "arm": {**_BASE["arm"], "field": {UNKNOWN: 1}}}, f"arm.field.{UNKNOWN}")
-    solver = [hand_row("solver.dt", "number", "the RK4 step; it divides the controller's sample period (closed "
+    solver = [hand_row("arm.solver.dt", "number", "the RK4 step; it divides the controller's sample period (closed "
                        "loop); with compliant tendons ([arm.params.tendon]) it must be stable for their fibre mode "
                        "(the refusal names the largest)", unit="s", default=code(1e-4), allowed_="in (0, 0.01]")]
-    _check("an arm scenario's [solver]", solver, {**_BASE, "solver": {UNKNOWN: 1}}, f"solver.{UNKNOWN}")
+    _check("[arm.solver]", solver, {**_BASE, "arm": {**_BASE["arm"], "solver": {UNKNOWN: 1}}},
+           f"arm.solver.{UNKNOWN}")  # fmt: skip
     check_documented("an arm scenario's [output]", ["sample_rate"],
                      accepted_keys(_probe({**_BASE, "output": {UNKNOWN: 1}}), f"output.{UNKNOWN}"))  # fmt: skip
     return [
@@ -137,7 +139,7 @@ def arm_reference() -> list[str]:
         "(the held activations or the controller's commands become the excitations u; the CSV adds "
         "`u_<muscle>` beside the activation states `a_<muscle>`); `tendon.*` puts the one-joint model's "
         "compliant tendon in series with each muscle (six fibre states; the CSV adds `fibre_<muscle>` [m]; "
-        "RK4 needs a small `solver.dt`).\n",
+        "RK4 needs a small `arm.solver.dt`).\n",
         table(params),
         table(muscles),
         "### arm.initial\n",
@@ -150,6 +152,6 @@ def arm_reference() -> list[str]:
         table(controller),
         "### arm.field\n",
         table(field),
-        "### solver (arm)\n",
+        "### arm.solver\n",
         table(solver),
     ]

@@ -59,8 +59,8 @@ ARM_DT = 1e-4
 #: The central posture [rad] (shoulder 45°, elbow 90°): the default initial posture.
 CENTRE = (math.pi / 4, math.pi / 2)
 
-_TOP = ("schema", "name", "description", "duration", "arm", "solver", "output")
-_ARM = ("params", "initial", "activation", "controller", "field")
+_TOP = ("schema", "name", "description", "duration", "arm", "output")
+_ARM = ("params", "initial", "activation", "controller", "field", "solver")
 _CONTROLLER = ("mode", "biarticular", "stiffness", "stiffness_matrix", "gains", "adaptation", "load_offset",
                "sample_rate", "reach", "reference", "coactivation", "feed_forward_origin")  # fmt: skip
 #: The largest |entry| of a wanted stiffness matrix [Nm/rad] (far above the arm's ~11 Nm/rad at full co-activation).
@@ -151,7 +151,7 @@ def arm_scenario_from_dict(data: dict[str, Any]) -> ArmScenario:
         for j, reference in enumerate(controller.stiffness):
             check_stiffness_stays_positive(reference, duration, f"arm.controller.stiffness[{j}]")
     field = _field(table["field"], controller) if "field" in table else None
-    dt = _step(data.get("solver", {}), arm, controller)
+    dt = _step(table.get("solver", {}), arm, controller)
     output = data.get("output", {})
     require_table("output", output)
     reject_unknown("output", output, ("sample_rate",))
@@ -167,16 +167,17 @@ def arm_scenario_from_dict(data: dict[str, Any]) -> ArmScenario:
 
 
 def _step(table, arm: ArmParams, controller) -> float:
-    """``[solver] dt`` [s]: the RK4 step (default :data:`ARM_DT`); it divides the controller's sample
+    """``[arm.solver] dt`` [s]: the RK4 step (default :data:`ARM_DT`); it divides the controller's sample
     period, and with compliant tendons it must be stable for their fibre mode."""
-    require_table("solver", table)
-    reject_unknown("solver", table, ("dt",))
-    dt = check_number("solver.dt", table.get("dt", ARM_DT), Bounds(gt=0.0, le=1e-2), "s")
+    require_table("arm.solver", table)
+    reject_unknown("arm.solver", table, ("dt",))
+    dt = check_number("arm.solver.dt", table.get("dt", ARM_DT), Bounds(gt=0.0, le=1e-2), "s")
     if controller is not None:
         period = 1.0 / controller.options.sample_rate
         if dt > period or abs(round(period / dt) * dt - period) > 1e-9 * period:
-            raise ValidationError("solver.dt", f"must divide the controller's sample period {period:g} s, got {dt:g}")
-    check_tendon_step(arm, dt, "solver.dt")
+            raise ValidationError("arm.solver.dt", f"must divide the controller's sample period {period:g} s, got "
+                                  f"{dt:g}")  # fmt: skip
+    check_tendon_step(arm, dt, "arm.solver.dt")
     return dt
 
 
