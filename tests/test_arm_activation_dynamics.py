@@ -2,11 +2,13 @@
 
 Layers: a step of the excitation gives the law's closed form (first order) or the one-joint
 kernel integrated on its own (De Groote 2016); a time constant going to 0 approaches the
-rigid arm linearly; RK4 agrees with DOP853; off, runs are the 4-state ones; a scenario file
+rigid arm linearly; RK4 agrees with DOP853; off, runs are the 4-state ones and equal to those of
+commit ef325ea (tests/fixtures/arm-ef325ea) to the last bit; a scenario file
 switches it on with [arm.params.activation_dynamics] and writes u beside a."""
 
 import copy
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -139,3 +141,26 @@ def test_a_scenario_switches_it_on_and_writes_u_beside_a(reach_data, tmp_path):
     with pytest.raises(ag.ValidationError) as info:
         arm_scenario_from_dict(with_changes(copy.deepcopy(reach_data), {"arm.params.activation_dynamics.tau_act": 0}))
     assert str(info.value) == "arm.params.activation_dynamics.tau_act: must be in (0, 1] [s], got 0"
+
+
+FIXTURE = Path(__file__).resolve().parent / "fixtures" / "arm-ef325ea"
+OPEN_U = (0.2, 0.1, 0.3, 0.0, 0.05, 0.4)
+
+
+def _fixture_runs():
+    """The fixture's runs (its README): the same calls, on the current code."""
+    return {
+        "open-rk4": lambda: simulate_arm(ARM, CENTRE, (0.5, -0.2), OPEN_U, 0.3, load_torque=(0.3, -0.2)),
+        "arm-reach": lambda: simulate_arm_scenario(read_arm_scenario("arm-reach")),
+        "arm-reach-curl": lambda: simulate_arm_scenario(read_arm_scenario("arm-reach-curl")),
+    }
+
+
+@pytest.mark.parametrize("name", ["open-rk4", "arm-reach", "arm-reach-curl"])
+def test_the_default_arm_is_bit_for_bit_the_one_before_these_parts(name):
+    table = np.loadtxt(FIXTURE / f"{name}.csv", delimiter=",", skiprows=1)
+    run = _fixture_runs()[name]()
+    rows = table[:, 0].astype(int)
+    assert rows[-1] == run.t.size - 1
+    got = np.column_stack([run.t, run.q, run.qdot])[rows]
+    assert np.array_equal(got, table[:, 1:]), np.abs(got - table[:, 1:]).max()
