@@ -19,9 +19,10 @@ from antagonist.engine.arm_results import ArmScenarioResult, simulate_arm_scenar
 from antagonist.keypaths import with_changes
 from antagonist.model.activation_dynamics import ActivationDynamics
 from antagonist.model.arm import api
-from antagonist.model.arm.parameters import MUSCLE_NAMES, li_todorov_arm
+from antagonist.model.arm.parameters import MUSCLE_NAMES, MomentArms, li_todorov_arm
+from antagonist.model.arm.tendon import arm_tendon_stiffness
 from antagonist.model.joint import muscle_force_kernel
-from antagonist.model.tendon import Tendon, tendon_force_kernel
+from antagonist.model.tendon import Tendon, fibre_equilibrium_kernel, tendon_force_kernel
 from antagonist.scenario.arm import arm_scenario_from_dict, read_arm_scenario
 from antagonist.scenario.toml import read_scenario_file
 
@@ -133,6 +134,9 @@ def test_a_scenario_switches_tendons_on(reach_data):
     assert list(signals) == list(res.signal_units())
     assert res.signal_units()["fibre_elbow_flexor"] == "m"
     assert np.array_equal(signals["fibre_elbow_flexor"], run.fibres[:, 2])
+    k, _ = arm_tendon_stiffness(sc.arm, run.q, run.activations, run.fibres)  # the series stiffness, not the rigid
+    assert np.array_equal(signals["k12"], k[:, 0, 1])
+    assert not np.allclose(signals["k11"], api.arm_joint_stiffness(sc.arm, run.q, run.activations)[:, 0, 0])
     assert [n for n in signals if n.startswith("fibre_")] == [f"fibre_{m}" for m in MUSCLE_NAMES]
     assert res.metadata()["solver"] == {"method": "rk4", "dt": DT}
 
@@ -151,3 +155,37 @@ def test_a_scenario_switches_tendons_on(reach_data):
 def test_scenario_refusals(reach_data, changes, message):
     with pytest.raises(ag.ValidationError, match=message):
         arm_scenario_from_dict(with_changes(copy.deepcopy(reach_data), changes))
+
+
+def _equilibrium_torque(arm, q, act):
+    """τ [Nm] with every fibre at rest in balance with its tendon at posture q (the quasi-static arm)."""
+    ac, tc = arm.constants(), arm.tendon.constants()
+    mt = api.arm_muscle_lengths(arm, np.asarray(q))
+    r = api.arm_moment_arms(arm, np.asarray(q))
+    force = np.array([ac.muscles[i].f_max * tendon_force_kernel(mt[i] - fibre_equilibrium_kernel(
+        mt[i], act[i], ac.muscles[i], tc), tc) for i in range(6)])  # fmt: skip
+    return r @ force, np.array([fibre_equilibrium_kernel(mt[i], act[i], ac.muscles[i], tc) for i in range(6)])
+
+
+def test_the_tendon_stiffness_is_minus_the_slope_of_the_quasi_static_torque():
+    # angle-dependent arms too, so that the R' F_T term counts
+    arms = (ARM, li_todorov_arm(tendon=TENDON, moment_arms=MomentArms(shoulder_cos=(0.005,) * 6,
+                                                                      elbow_cos=(-0.004,) * 6)))  # fmt: skip
+    rng = np.random.default_rng(4)
+    worst = 0.0
+    for arm in arms:
+        for _ in range(20):
+            q = np.array([rng.uniform(0.3, 2.0), rng.uniform(0.3, 2.5)])
+            act = rng.uniform(0.05, 1.0, 6)
+            _, fibres = _equilibrium_torque(arm, q, act)
+            k, _ = arm_tendon_stiffness(arm, q[None], act[None], fibres[None])
+            h = 1e-6
+            fd = np.column_stack(
+                [
+                    -(_equilibrium_torque(arm, q + h * e, act)[0] - _equilibrium_torque(arm, q - h * e, act)[0])
+                    / (2 * h)
+                    for e in np.eye(2)
+                ]
+            )
+            worst = max(worst, np.abs(k[0] - fd).max() / np.abs(fd).max())
+    assert worst < 1e-6  # central differences at h = 1e-6 rad; measured 3.6e-8

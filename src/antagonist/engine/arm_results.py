@@ -8,7 +8,8 @@ states a_i, and beside them the excitations ``u_<muscle>``; with compliant tendo
 length deviations ``fibre_<muscle>``), the joint stiffness K_q and
 the ellipse of the endpoint stiffness K_x = J⁻ᵀ K_q J⁻¹, both the closed form at rest at the
 instantaneous posture and activations, without the hand field's force; with compliant tendons
-still the rigid-tendon closed forms), and
+each muscle's stiffness is its unit's series stiffness at the fibre state,
+:func:`~antagonist.model.arm.tendon.arm_tendon_stiffness`), and
 :meth:`ArmScenarioResult.summary` gives the final hand error and the maximum deviation from
 the straight path.
 """
@@ -26,6 +27,7 @@ from antagonist.engine.results import _jsonable, write_columns
 from antagonist.model.arm import api
 from antagonist.model.arm.parameters import MUSCLE_NAMES
 from antagonist.model.arm.stiffness import stiffness_ellipse
+from antagonist.model.arm.tendon import arm_tendon_stiffness
 from antagonist.outputs import write_text
 from antagonist.scenario.arm import ArmScenario
 
@@ -117,8 +119,12 @@ class ArmScenarioResult:
             self.scenario.controller.options.sample_rate / self.scenario.sample_rate)  # fmt: skip
         q, qdot, act = r.q[::every], r.qdot[::every], np.ascontiguousarray(self.activations()[::every])
         hand = api.arm_hand_position(arm, q)
-        k = api.arm_joint_stiffness(arm, q, act)  # at rest, as the endpoint ellipse
-        ellipse = stiffness_ellipse(api.arm_endpoint_stiffness(arm, q, act))
+        if r.fibres is None:
+            k = api.arm_joint_stiffness(arm, q, act)  # at rest, as the endpoint ellipse
+            ellipse = stiffness_ellipse(api.arm_endpoint_stiffness(arm, q, act))
+        else:  # compliant tendons: each unit's series stiffness at its fibre state
+            k, hand_k = arm_tendon_stiffness(arm, q, act, r.fibres[::every])
+            ellipse = stiffness_ellipse(hand_k)
         out = {"time": r.t[::every], "q1": q[:, 0], "q2": q[:, 1], "qdot1": qdot[:, 0], "qdot2": qdot[:, 1],
                "hand_x": hand[:, 0], "hand_y": hand[:, 1]}  # fmt: skip
         out.update({f"a_{m}": act[:, i] for i, m in enumerate(MUSCLE_NAMES)})

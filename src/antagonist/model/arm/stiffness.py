@@ -67,7 +67,7 @@ def joint_viscosity_kernel(q1, q2, w1, w2, act, side, ac):
 
 
 @kernel
-def _to_endpoint(q1, q2, a11, a12, a21, a22, ac):
+def to_endpoint_kernel(q1, q2, a11, a12, a21, a22, ac):
     """J⁻ᵀ A J⁻¹ for a joint-space matrix A."""
     j11, j12, j21, j22 = jacobian_kernel(q1, q2, ac)
     det = j11 * j22 - j12 * j21
@@ -90,14 +90,14 @@ def endpoint_stiffness_kernel(q1, q2, act, fx, fy, ac):
     c12, s12 = ac.l2 * math.cos(q1 + q2), ac.l2 * math.sin(q1 + q2)
     h11 = -fx * (c1 + c12) - fy * (s1 + s12)
     h12 = -fx * c12 - fy * s12
-    return _to_endpoint(q1, q2, k11 - h11, k12 - h12, k21 - h12, k22 - h12, ac)
+    return to_endpoint_kernel(q1, q2, k11 - h11, k12 - h12, k21 - h12, k22 - h12, ac)
 
 
 @kernel
 def endpoint_viscosity_kernel(q1, q2, act, side, ac):
     """B_x = J⁻ᵀ B_q J⁻¹ [Ns/m] at rest."""
     b11, b12, b21, b22 = joint_viscosity_kernel(q1, q2, 0.0, 0.0, act, side, ac)
-    return _to_endpoint(q1, q2, b11, b12, b21, b22, ac)
+    return to_endpoint_kernel(q1, q2, b11, b12, b21, b22, ac)
 
 
 class StiffnessEllipse(NamedTuple):

@@ -18,19 +18,29 @@ import math
 
 import numpy as np
 
-from antagonist._jit import inline_kernel, loop_kernel
+from antagonist._jit import inline_kernel, kernel, loop_kernel
 from antagonist.errors import ValidationError
 from antagonist.model.activation_dynamics import activation_rate_kernel
-from antagonist.model.arm.kernels import N_MUSCLES, links_acceleration_kernel, moment_arm_kernel, muscle_length_kernel
-from antagonist.model.tendon import _unit_mode, fibre_equilibrium_kernel, tendon_unit_kernel
+from antagonist.model.arm.kernels import (
+    N_MUSCLES,
+    links_acceleration_kernel,
+    moment_arm_kernel,
+    moment_arm_slope_kernel,
+    muscle_length_kernel,
+)
+from antagonist.model.arm.stiffness import to_endpoint_kernel
+from antagonist.model.tendon import _unit_mode, fibre_equilibrium_kernel, series_stiffness_kernel, tendon_unit_kernel
 
 __all__ = [
     "RK4_STABILITY",
     "arm_fibre_mode_bound",
+    "arm_tendon_stiffness",
     "check_tendon_step",
     "fibre_start_kernel",
     "tendon_forward_dynamics_kernel",
+    "tendon_joint_stiffness_kernel",
     "tendon_rates_kernel",
+    "tendon_stiffness_rows_kernel",
 ]
 
 #: Where classical RK4's stability region meets the negative real axis: h λ >= −2.7853.
@@ -110,3 +120,47 @@ def check_tendon_step(arm, dt: float, key: str) -> None:
         raise ValidationError(key, f"RK4 steps of {dt:.3g} s are unstable for the compliant tendons' fibre mode (rate "
                               f"up to {k / c:.3g} 1/s where only the fibre damping holds it): choose {key} <= "
                               f"{hint:.2g} s, or (open loop, in Python) a stiff method such as 'Radau'")  # fmt: skip
+
+
+@kernel
+def tendon_joint_stiffness_kernel(q1, q2, act, fibres, ac, tc):
+    """K_q [Nm/rad] with compliant tendons at rest, as (K11, K12, K21, K22).
+
+    As the rigid arm's K_q (:mod:`~antagonist.model.arm.stiffness`) with each muscle's own
+    stiffness replaced by its unit's series stiffness k_m k_t / (k_m + k_t)
+    (:func:`~antagonist.model.tendon.series_stiffness_kernel`, the one-joint model's, at the
+    fibre state and its velocity) and its force by the tendon's: Σ_i R_ji k_s,i R_ki −
+    δ_jk Σ_i R'_ji F_T,i. At the fibres' equilibrium it is −dτ/dq with the fibres kept in
+    balance with their tendons.
+    """
+    k11 = k12 = k22 = 0.0
+    for i in range(N_MUSCLES):
+        m = ac.muscles[i]
+        mt = muscle_length_kernel(i, q1, q2, ac)
+        f_t, v = tendon_unit_kernel(mt, fibres[i], act[i], m, tc)
+        ks = series_stiffness_kernel(fibres[i], mt - fibres[i], v, act[i], m, tc)
+        r1, r2 = moment_arm_kernel(0, i, q1, ac), moment_arm_kernel(1, i, q2, ac)
+        cross = r1 * ks * r2
+        k11 += r1 * ks * r1 - moment_arm_slope_kernel(0, i, q1, ac) * f_t
+        k12 += cross
+        k22 += r2 * ks * r2 - moment_arm_slope_kernel(1, i, q2, ac) * f_t
+    return k11, k12, k12, k22
+
+
+@loop_kernel
+def tendon_stiffness_rows_kernel(q, act, fibres, ac, tc, joint, hand):
+    """Per row n: K_q (:func:`tendon_joint_stiffness_kernel`) into ``joint[n]`` (4,) and the endpoint
+    K_x = J⁻ᵀ K_q J⁻¹ (at rest, no hand force) into ``hand[n]`` (4,)."""
+    for n in range(q.shape[0]):
+        k11, k12, k21, k22 = tendon_joint_stiffness_kernel(q[n, 0], q[n, 1], act[n], fibres[n], ac, tc)
+        joint[n, 0], joint[n, 1], joint[n, 2], joint[n, 3] = k11, k12, k21, k22
+        hand[n, 0], hand[n, 1], hand[n, 2], hand[n, 3] = to_endpoint_kernel(q[n, 0], q[n, 1], k11, k12, k21, k22, ac)
+
+
+def arm_tendon_stiffness(arm, q, activations, fibres) -> tuple[np.ndarray, np.ndarray]:
+    """(K_q [Nm/rad], K_x [N/m]), each (n, 2, 2), of the arm with compliant tendons at the rows of
+    ``q`` (n, 2) [rad], ``activations`` (n, 6) and ``fibres`` (n, 6) [m] (:func:`tendon_joint_stiffness_kernel`)."""
+    q, act, fib = (np.ascontiguousarray(x, dtype=float) for x in (q, activations, fibres))
+    joint, hand = np.empty((len(q), 4)), np.empty((len(q), 4))
+    tendon_stiffness_rows_kernel(q, act, fib, arm.constants(), arm.tendon.constants(), joint, hand)
+    return joint.reshape(-1, 2, 2), hand.reshape(-1, 2, 2)
