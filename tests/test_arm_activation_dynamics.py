@@ -106,6 +106,15 @@ def test_off_is_the_rigid_arm_and_refusals():
         simulate_arm(ARM, CENTRE, activations=U, duration=0.01, a0=0.0)
     with pytest.raises(ag.ValidationError, match=r"a0: must be in \[0, 1\]"):
         simulate_arm(ARM, CENTRE, activations=U, duration=0.01, activation_dynamics=FIRST, a0=1.5)
+    fast = ActivationDynamics(model="first_order", tau_act=1e-5, tau_deact=1e-3)
+    with pytest.raises(ag.ValidationError) as info:
+        simulate_arm(ARM, CENTRE, activations=U, duration=0.01, activation_dynamics=fast, a0=0.0)
+    assert str(info.value) == (
+        "dt: RK4 steps of 0.0001 s are unstable for the activation dynamics (rate up to 1e+05 1/s with tau_act = "
+        "1e-05 s, tau_deact = 0.001 s): choose dt <= 2.7e-05 s or longer time constants"
+    )
+    run = simulate_arm(ARM, CENTRE, activations=U, duration=0.01, activation_dynamics=fast, a0=0.0, dt=2.5e-5)
+    np.testing.assert_allclose(run.a[-1], U, atol=1e-12)  # 400 time constants later: there
     with pytest.raises(TypeError, match="activation_dynamics must be an ActivationDynamics"):
         simulate_arm(ARM, CENTRE, activations=U, duration=0.01, activation_dynamics="first_order")
 

@@ -39,7 +39,7 @@ from antagonist.errors import SimulationError, ValidationError
 from antagonist.model.activation_dynamics import ActivationDynamics, activation_rate_kernel
 from antagonist.model.arm.kernels import forward_dynamics_kernel
 from antagonist.model.arm.parameters import ArmParams
-from antagonist.model.arm.tendon import check_tendon_step, fibre_start_kernel, tendon_rates_kernel
+from antagonist.model.arm.tendon import check_rk4_step, fibre_start_kernel, tendon_rates_kernel
 from antagonist.validation import Bounds, check_activation, check_array, check_number
 
 __all__ = ["ArmLoopRun", "ArmRun", "arm_dynamic_rates", "arm_rates", "run_arm_rk4", "simulate_arm"]
@@ -214,7 +214,7 @@ def simulate_arm(
         dt = check_number("dt", dt, Bounds(gt=0.0), "s")
         n_steps = max(1, round(duration / dt))
         dt = duration / n_steps
-        check_tendon_step(arm, dt, "dt")
+        check_rk4_step(arm, dt, "dt")
         every = (
             1 if record_dt is None else max(1, round(check_number("record_dt", record_dt, Bounds(gt=0.0), "s") / dt))
         )
@@ -271,7 +271,7 @@ def _closed_loop(arm, controller, x0, tau, duration, method, dt, hand_field, a0)
     substeps = round(period / dt)
     if abs(substeps * dt - period) > 1e-9 * period:
         raise ValidationError("dt", f"must divide the controller's sample period {period:g} s, got {dt:g} s")
-    check_tendon_step(arm, dt, "dt")
+    check_rk4_step(arm, dt, "dt")
     field = np.zeros((2, 2)) if hand_field is None else check_array("hand_field", hand_field, Bounds(), "N s/m")
     if field.shape != (2, 2):
         raise ValidationError("hand_field", f"must be a 2 x 2 matrix [N s/m], got shape {field.shape}")

@@ -43,7 +43,7 @@ from antagonist.errors import ValidationError
 from antagonist.keypaths import check_tree, flatten_keys
 from antagonist.model.arm import api
 from antagonist.model.arm.parameters import MUSCLE_NAMES, ArmParams
-from antagonist.model.arm.tendon import check_tendon_step
+from antagonist.model.arm.tendon import check_rk4_step
 from antagonist.model.parameters import replace_path
 from antagonist.scenario.bundled import resolve_file
 from antagonist.scenario.controller_table import _reference
@@ -177,7 +177,7 @@ def _step(table, arm: ArmParams, controller) -> float:
         if dt > period or abs(round(period / dt) * dt - period) > 1e-9 * period:
             raise ValidationError("arm.solver.dt", f"must divide the controller's sample period {period:g} s, got "
                                   f"{dt:g}")  # fmt: skip
-    check_tendon_step(arm, dt, "arm.solver.dt")
+    check_rk4_step(arm, dt, "arm.solver.dt")
     return dt
 
 

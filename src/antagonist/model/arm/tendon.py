@@ -35,7 +35,7 @@ __all__ = [
     "RK4_STABILITY",
     "arm_fibre_mode_bound",
     "arm_tendon_stiffness",
-    "check_tendon_step",
+    "check_rk4_step",
     "fibre_start_kernel",
     "tendon_forward_dynamics_kernel",
     "tendon_joint_stiffness_kernel",
@@ -105,21 +105,41 @@ def arm_fibre_mode_bound(arm) -> tuple[float, float]:
     return max(modes, key=lambda kc: kc[0] / kc[1])
 
 
-def check_tendon_step(arm, dt: float, key: str) -> None:
-    """Refuse an RK4 step ``dt`` [s] above the stable step 2.785 c/k of the tendons' fibre mode
-    (:func:`arm_fibre_mode_bound`); nothing to check with rigid tendons. ``key`` names the step."""
-    if not arm.tendon.enabled:
-        return
-    k, c = arm_fibre_mode_bound(arm)
-    stable = RK4_STABILITY * c / k
-    if dt > stable:
-        digits = 10.0 ** (math.floor(math.log10(stable)) - 1)
-        hint = math.floor(stable / digits) * digits
-        while hint > stable:  # the product's rounding
-            hint -= digits
-        raise ValidationError(key, f"RK4 steps of {dt:.3g} s are unstable for the compliant tendons' fibre mode (rate "
-                              f"up to {k / c:.3g} 1/s where only the fibre damping holds it): choose {key} <= "
-                              f"{hint:.2g} s, or (open loop, in Python) a stiff method such as 'Radau'")  # fmt: skip
+def _floor2(x: float) -> float:
+    """x rounded down to two significant digits."""
+    digits = 10.0 ** (math.floor(math.log10(x)) - 1)
+    hint = math.floor(x / digits) * digits
+    while hint > x:  # the product's rounding
+        hint -= digits
+    return hint
+
+
+def check_rk4_step(arm, dt: float, key: str) -> None:
+    """Refuse an RK4 step ``dt`` [s] that is unstable for the arm's fast modes; ``key`` names the step.
+
+    The tendons' fibre mode: dt <= 2.785 c/k (:func:`arm_fibre_mode_bound`). The activation
+    dynamics: their rate −∂ȧ/∂a is at most 1/min(τ_a, τ_d) (``"first_order"``: u/τ_a +
+    (1 − u)/τ_d, everywhere) or 2/min(τ_a, τ_d) (``"degroote2016"`` at a steady state:
+    1/(τ_a (0.5 + 1.5a)) at a = 0, (0.5 + 1.5a)/τ_d at a = 1), so dt <= 2.785 min(τ_a, τ_d)
+    / (1 or 2). Rigid tendons and no
+    activation dynamics: nothing to check.
+    """
+    if arm.tendon.enabled:
+        k, c = arm_fibre_mode_bound(arm)
+        stable = RK4_STABILITY * c / k
+        if dt > stable:
+            raise ValidationError(key, f"RK4 steps of {dt:.3g} s are unstable for the compliant tendons' fibre mode "
+                                  f"(rate up to {k / c:.3g} 1/s where only the fibre damping holds it): choose {key} "
+                                  f"<= {_floor2(stable):.2g} s, or (open loop, in Python) a stiff method such as "
+                                  f"'Radau'")  # fmt: skip
+    law = arm.activation_dynamics
+    if law.enabled:
+        rate = (2.0 if law.model == "degroote2016" else 1.0) / min(law.tau_act, law.tau_deact)
+        stable = RK4_STABILITY / rate
+        if dt > stable:
+            raise ValidationError(key, f"RK4 steps of {dt:.3g} s are unstable for the activation dynamics (rate up to "
+                                  f"{rate:.3g} 1/s with tau_act = {law.tau_act:g} s, tau_deact = {law.tau_deact:g} s): "
+                                  f"choose {key} <= {_floor2(stable):.2g} s or longer time constants")  # fmt: skip
 
 
 @kernel
