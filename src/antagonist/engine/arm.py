@@ -32,7 +32,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from antagonist._jit import loop_kernel
+from antagonist._jit import array_kernel, loop_kernel
 from antagonist.control.arm_controller import ArmControllerSpec
 from antagonist.engine.arm_loop import ArmLoopRun, run_arm_loop
 from antagonist.errors import SimulationError, ValidationError
@@ -45,7 +45,7 @@ from antagonist.validation import Bounds, check_activation, check_array, check_n
 __all__ = ["ArmLoopRun", "ArmRun", "arm_dynamic_rates", "arm_rates", "run_arm_rk4", "simulate_arm"]
 
 
-@loop_kernel
+@array_kernel
 def arm_rates(x, act, tau, ac, out):
     """Write dx/dt of x = (q1, q2, q̇1, q̇2) into ``out``."""
     out[0] = x[2]
@@ -53,7 +53,7 @@ def arm_rates(x, act, tau, ac, out):
     out[2], out[3] = forward_dynamics_kernel(x[0], x[1], x[2], x[3], act, tau[0], tau[1], ac)
 
 
-@loop_kernel
+@array_kernel
 def arm_dynamic_rates(x, u, tau, ac, adc, out):
     """Write dx/dt of x = (q1, q2, q̇1, q̇2, a_1..a_6) into ``out``: the muscles see the states a_i,
     which follow the excitations ``u`` by :func:`~antagonist.model.activation_dynamics.activation_rate_kernel`."""
@@ -71,7 +71,7 @@ def arm_tendon_rates(x, u, tau, ac, adc, tc, out):
     tendon_rates_kernel(x, u, tau[0], tau[1], ac, adc, tc, out)
 
 
-@loop_kernel
+@array_kernel
 def _stage(x, act, tau, ac, adc, tc, out):
     if tc.model != 0.0:
         arm_tendon_rates(x, act, tau, ac, adc, tc, out)

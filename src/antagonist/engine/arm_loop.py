@@ -23,7 +23,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from antagonist._jit import kernel, loop_kernel
+from antagonist._jit import array_kernel, kernel, loop_kernel
 from antagonist.control.arm_controller import ArmControllerSpec
 from antagonist.control.arm_kernels import ARM_STATE_SIZE, arm_controller_step_kernel, arm_divergence_kernel
 from antagonist.control.kernels import CONTROLLER_SIGNALS, divergence_message
@@ -52,7 +52,7 @@ def field_torque_kernel(q1, q2, w1, w2, tau, field, ac):
     return tau[0] + j11 * fx + j21 * fy, tau[1] + j12 * fx + j22 * fy
 
 
-@loop_kernel
+@array_kernel
 def _rates(x, act, tau, field, ac, adc, tc, out):
     t1, t2 = field_torque_kernel(x[0], x[1], x[2], x[3], tau, field, ac)
     if tc.model != 0.0:  # compliant tendons (and activation dynamics, if on)
