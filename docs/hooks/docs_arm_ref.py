@@ -37,8 +37,10 @@ def arm_reference() -> list[str]:
     """Markdown blocks of the arm scenario section."""
     from antagonist.control.arm_controller import ArmControllerSpec
     from antagonist.control.controller import GAIN_PRESETS
+    from antagonist.model.activation_dynamics import ActivationDynamics
     from antagonist.model.arm.parameters import MUSCLE_NAMES, ArmLimits, ArmParams, ArmSegments, MomentArms
     from antagonist.model.parameters import LimitParams, MuscleParams
+    from antagonist.model.tendon import Tendon
 
     top = ["schema", "name", "description", "duration", "arm", "output"]
     check_documented("an arm scenario's top level", top, accepted_keys(_probe({**_BASE, UNKNOWN: 1}), UNKNOWN))
@@ -48,11 +50,14 @@ def arm_reference() -> list[str]:
         hand_row("arm.activation", "table", "held activations (open loop); exactly one of activation and controller"),
         hand_row("arm.controller", "table", "the arm's controller (closed loop) instead"),
         hand_row("arm.field", "table", "a velocity-dependent hand force F = B v (closed loop only)", default="none"),
+        hand_row("arm.solver", "table", "the RK4 step, below", default="dt = 1e-4 s"),
     ]
     _check("[arm]", arm, {**_BASE, "arm": {**_BASE["arm"], UNKNOWN: 1}}, f"arm.{UNKNOWN}")
     params = field_rows(ArmParams, "arm.params.", skip=("muscles",))
     params += field_rows(ArmSegments, "arm.params.segments.") + field_rows(ArmLimits, "arm.params.limits.")
     params += field_rows(LimitParams, "arm.params.limits.stops.") + field_rows(MomentArms, "arm.params.moment_arms.")
+    params += field_rows(ActivationDynamics, "arm.params.activation_dynamics.")
+    params += field_rows(Tendon, "arm.params.tendon.")
     muscles = field_rows(MuscleParams, "arm.params.muscles.NAME.", defaults=_muscle_default)
     initial = [
         hand_row("arm.initial.q", "list of 2 numbers", "shoulder and elbow angles, within the joints' ranges",
@@ -72,7 +77,12 @@ def arm_reference() -> list[str]:
         spec["biarticular"],
         hand_row("arm.controller.stiffness", "number, reference or list of 2", "K*_CNS of the shoulder and the "
                  "elbow: one for both, or one per joint; each a number or a reference table as "
-                 "controller.stiffness of a one-joint file", unit="Nm/rad"),
+                 "controller.stiffness of a one-joint file; with stiffness_matrix its diagonal, which it "
+                 "defaults to", unit="Nm/rad"),
+        hand_row("arm.controller.stiffness_matrix", "2 x 2 matrix", "the wanted joint stiffness K_q [[K11, K12], "
+                 "[K12, K22]] of mode 'matrix' (selects it): the co-activation schedule is solved from it along "
+                 "the reference every 10 ms (least effort, torques balanced at rest); not with coactivation",
+                 unit="Nm/rad", default="none", allowed_="symmetric, positive definite, entries in [-10000, 10000]"),
         hand_row("arm.controller.gains", "string", "the gain preset arm_gains scales to each joint (at the central "
                  "posture)", default=code('"sample-sum"'), allowed_="one of the choices",
                  choices=tuple(f'"{g}"' for g in GAIN_PRESETS)),
@@ -103,6 +113,11 @@ def arm_reference() -> list[str]:
              hand_row("arm.field.curl", "number", "b of the curl field B = [[0, b], [-b, 0]] (instead of matrix; "
                       "one number, for a sweep's axis)", unit="N s/m", allowed_="[-10000, 10000]")]  # fmt: skip
     _check("[arm.field]", field, {**_BASE, "arm": {**_BASE["arm"], "field": {UNKNOWN: 1}}}, f"arm.field.{UNKNOWN}")
+    solver = [hand_row("arm.solver.dt", "number", "the RK4 step; it divides the controller's sample period (closed "
+                       "loop); with compliant tendons ([arm.params.tendon]) it must be stable for their fibre mode "
+                       "(the refusal names the largest)", unit="s", default=code(1e-4), allowed_="in (0, 0.01]")]
+    _check("[arm.solver]", solver, {**_BASE, "arm": {**_BASE["arm"], "solver": {UNKNOWN: 1}}},
+           f"arm.solver.{UNKNOWN}")  # fmt: skip
     check_documented("an arm scenario's [output]", ["sample_rate"],
                      accepted_keys(_probe({**_BASE, "output": {UNKNOWN: 1}}), f"output.{UNKNOWN}"))  # fmt: skip
     return [
@@ -119,7 +134,12 @@ def arm_reference() -> list[str]:
         + ", ".join(f"`{m}`" for m in MUSCLE_NAMES)
         + "); the defaults are the arm of Li & Todorov 2004 (docs/model.md, the two-joint arm). The "
         "muscles' rows show the fields, ranges and sources of the one-joint muscle record; their "
-        "defaults are the arm's (`arm_muscle`: Li & Todorov's maximal forces, the rest our choices).\n",
+        "defaults are the arm's (`arm_muscle`: Li & Todorov's maximal forces, the rest our choices). "
+        "`activation_dynamics.*` switches on the one-joint model's activation law for all six muscles "
+        "(the held activations or the controller's commands become the excitations u; the CSV adds "
+        "`u_<muscle>` beside the activation states `a_<muscle>`); `tendon.*` puts the one-joint model's "
+        "compliant tendon in series with each muscle (six fibre states; the CSV adds `fibre_<muscle>` [m]; "
+        "RK4 needs a small `arm.solver.dt`).\n",
         table(params),
         table(muscles),
         "### arm.initial\n",
@@ -132,4 +152,6 @@ def arm_reference() -> list[str]:
         table(controller),
         "### arm.field\n",
         table(field),
+        "### arm.solver\n",
+        table(solver),
     ]

@@ -12,6 +12,8 @@ where the load opposes flexion), so that the compliant offset (12) yields to it 
 one-joint controller does. A run stops with
 :class:`~antagonist.errors.SimulationError` as the one-joint loop does (state not finite,
 |q̇| > 1e4 rad/s, an α-motor-neuron or stiffness output beyond ``activation_limit``).
+With the arm's activation dynamics on, the commands are excitations: the state carries the
+six activations, which follow them (:func:`~antagonist.engine.arm.arm_dynamic_rates`'s law).
 """
 
 from __future__ import annotations
@@ -21,14 +23,24 @@ from typing import ClassVar
 
 import numpy as np
 
-from antagonist._jit import kernel, loop_kernel
+from antagonist._jit import array_kernel, kernel, loop_kernel
 from antagonist.control.arm_controller import ArmControllerSpec
 from antagonist.control.arm_kernels import ARM_STATE_SIZE, arm_controller_step_kernel, arm_divergence_kernel
 from antagonist.control.kernels import CONTROLLER_SIGNALS, divergence_message
 from antagonist.errors import SimulationError
+from antagonist.model.activation_dynamics import activation_rate_kernel
 from antagonist.model.arm.kernels import forward_dynamics_kernel, jacobian_kernel
+from antagonist.model.arm.tendon import fibre_start_kernel, tendon_rates_kernel
 
-__all__ = ["ArmLoopRun", "field_torque_kernel", "run_arm_loop"]
+__all__ = [
+    "ArmLoopRun",
+    "arm_divergence_message",
+    "field_torque_kernel",
+    "loop_inputs",
+    "loop_samples",
+    "run_arm_loop",
+    "run_loop_kernel",
+]
 
 
 @kernel
@@ -40,25 +52,40 @@ def field_torque_kernel(q1, q2, w1, w2, tau, field, ac):
     return tau[0] + j11 * fx + j21 * fy, tau[1] + j12 * fx + j22 * fy
 
 
-@loop_kernel
-def _rates(x, act, tau, field, ac, out):
+@array_kernel
+def _rates(x, act, tau, field, ac, adc, tc, out):
     t1, t2 = field_torque_kernel(x[0], x[1], x[2], x[3], tau, field, ac)
+    if tc.model != 0.0:  # compliant tendons (and activation dynamics, if on)
+        tendon_rates_kernel(x, act, t1, t2, ac, adc, tc, out)
+        return
     out[0] = x[2]
     out[1] = x[3]
-    out[2], out[3] = forward_dynamics_kernel(x[0], x[1], x[2], x[3], act, t1, t2, ac)
+    if adc.model == 0.0:
+        out[2], out[3] = forward_dynamics_kernel(x[0], x[1], x[2], x[3], act, t1, t2, ac)
+        return
+    # activation dynamics: the muscles see the states a_i, which follow the commands (the excitations)
+    out[2], out[3] = forward_dynamics_kernel(x[0], x[1], x[2], x[3], x[4:], t1, t2, ac)
+    for i in range(6):
+        out[4 + i] = activation_rate_kernel(act[i], x[4 + i], adc)
 
 
 @loop_kernel
-def _run(x0, tau, field, ac, ccs, lc, traj, kref1, kref2, coact, ring_size, limit, substeps, n_samples, xs, acts,
-         sig):  # fmt: skip
-    """Fill xs (n+1, 4), acts (n, 6), sig (n, 2, 10); return (code, joint, sample) (code 0: finished)."""
+def run_loop_kernel(x0, tau, field, start_at_command, substeps, n_samples, ac, adc, tc, ccs, lc, traj, kref1, kref2,
+                    coact, ring_size, limit, xs, acts, sig):  # fmt: skip
+    """Fill xs (n+1, 4 or 10), acts (n, 6), sig (n, 2, 10); return (code, joint, sample) (code 0: finished).
+
+    With activation dynamics and ``start_at_command``, the activation states start at the
+    first command (the excitations u(0)); with compliant tendons, fibre states given as NaN
+    start at rest in balance with their tendons at the first activations.
+    """
     dt_c = ccs[0].dt
     h = dt_c / substeps
+    nx = x0.size
     state = np.zeros(ARM_STATE_SIZE)
     ring = np.zeros((2, ring_size))
     act = np.zeros(6)
     measured = np.zeros(2)
-    k1, k2, k3, k4, y = np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4)
+    k1, k2, k3, k4, y = np.empty(nx), np.empty(nx), np.empty(nx), np.empty(nx), np.empty(nx)
     x = x0.copy()
     xs[0] = x
     for k in range(n_samples):
@@ -67,21 +94,27 @@ def _run(x0, tau, field, ac, ccs, lc, traj, kref1, kref2, coact, ring_size, limi
         arm_controller_step_kernel(k * dt_c, x, measured, ac, ccs, lc, traj, kref1, kref2, coact, state, ring, act,
                                    sig[k])  # fmt: skip
         acts[k] = act
+        if k == 0:
+            if start_at_command:
+                x[4:10] = act
+            if tc.model != 0.0:  # fibres at rest with their tendons, at the first activations
+                fibre_start_kernel(x, x[4:10] if adc.model != 0.0 else act, nx - 6, ac, tc)
+            xs[0] = x
         code, joint = arm_divergence_kernel(x, sig[k], limit)
         if code != 0:
             return code, joint, k
         for _ in range(substeps):
-            _rates(x, act, tau, field, ac, k1)
-            for i in range(4):
+            _rates(x, act, tau, field, ac, adc, tc, k1)
+            for i in range(nx):
                 y[i] = x[i] + 0.5 * h * k1[i]
-            _rates(y, act, tau, field, ac, k2)
-            for i in range(4):
+            _rates(y, act, tau, field, ac, adc, tc, k2)
+            for i in range(nx):
                 y[i] = x[i] + 0.5 * h * k2[i]
-            _rates(y, act, tau, field, ac, k3)
-            for i in range(4):
+            _rates(y, act, tau, field, ac, adc, tc, k3)
+            for i in range(nx):
                 y[i] = x[i] + h * k3[i]
-            _rates(y, act, tau, field, ac, k4)
-            for i in range(4):
+            _rates(y, act, tau, field, ac, adc, tc, k4)
+            for i in range(nx):
                 x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
         xs[k + 1] = x
     return 0, 0, n_samples
@@ -92,8 +125,11 @@ class ArmLoopRun:
     """A closed-loop run of the arm, one row per controller sample.
 
     ``t`` (n,) [s], ``q`` (n, 2) [rad], ``qdot`` (n, 2) [rad/s] at the samples;
-    ``activations`` (n, 6) the commands sent there (MUSCLE_NAMES order); ``controller``
-    (n, 2, 10) each joint's CONTROLLER_SIGNALS (:meth:`signal`).
+    ``activations`` (n, 6) the commands sent there (MUSCLE_NAMES order; with activation
+    dynamics the excitations u); ``controller`` (n, 2, 10) each joint's CONTROLLER_SIGNALS
+    (:meth:`signal`); ``a`` (n, 6) the activation states at the samples with activation
+    dynamics on, else None; ``fibres`` (n, 6) [m] the fibre length deviations with compliant
+    tendons, else None.
     """
 
     t: np.ndarray
@@ -102,8 +138,11 @@ class ArmLoopRun:
     activations: np.ndarray
     controller: np.ndarray
     method: str = "rk4"
+    a: np.ndarray | None = None
+    fibres: np.ndarray | None = None
 
-    units: ClassVar[dict[str, str]] = {"t": "s", "q": "rad", "qdot": "rad/s", "activations": ""}
+    units: ClassVar[dict[str, str]] = {"t": "s", "q": "rad", "qdot": "rad/s", "activations": "", "a": "",
+                                       "fibres": "m"}  # fmt: skip
 
     def signal(self, name: str, joint: int) -> np.ndarray:
         """One controller signal (CONTROLLER_SIGNALS: reference, ..., k_star, k_comp, a_k) of joint 0 or 1."""
@@ -112,21 +151,56 @@ class ArmLoopRun:
         return self.controller[:, joint, CONTROLLER_SIGNALS.index(name)]
 
 
-def run_arm_loop(arm, controller: ArmControllerSpec, x0, tau, field, duration: float, substeps: int) -> ArmLoopRun:
-    """Run the closed loop (module doc); inputs already checked by :func:`~antagonist.engine.arm.simulate_arm`."""
+def loop_inputs(arm, controller: ArmControllerSpec):
+    """The arguments of :func:`run_loop_kernel` that come from the arm and the controller, in its order."""
     ccs, lc = controller.constants()
-    n = max(1, round(duration * controller.options.sample_rate))
-    xs, acts, sig = np.empty((n + 1, 4)), np.zeros((n, 6)), np.zeros((n, 2, len(CONTROLLER_SIGNALS)))
     kref = [np.ascontiguousarray(r.table()) for r in controller.stiffness]
-    code, joint, k = _run(x0, tau, np.ascontiguousarray(field, dtype=float).reshape(4), arm.constants(), ccs, lc,
-                          controller.trajectory.table(), kref[0], kref[1], controller.coactivation_table(),
-                          controller.window_samples, controller.options.activation_limit, substeps, n, xs, acts,
-                          sig)  # fmt: skip
+    return (arm.constants(), arm.activation_dynamics.constants(), arm.tendon.constants(), ccs, lc,
+            controller.trajectory.table(), kref[0], kref[1], controller.coactivation_table(), controller.window_samples,
+            controller.options.activation_limit)  # fmt: skip
+
+
+def arm_divergence_message(controller: ArmControllerSpec, code: int, joint: int, k: int, x, sig) -> str:
+    """Why a closed loop stopped at sample ``k`` (the one-joint message, with the joint's name)."""
+    name = ("shoulder", "elbow")[joint]
+    msg = divergence_message(code, k * controller.constants()[0][0].dt, x[joint], x[2 + joint], sig[joint],
+                             controller.options.activation_limit)  # fmt: skip
+    return msg.replace("state alpha", f"{name}: q").replace("omega =", "qdot =")
+
+
+def run_arm_loop(arm, controller: ArmControllerSpec, x0, tau, field, duration: float, substeps: int,
+                 a0=None) -> ArmLoopRun:  # fmt: skip
+    """Run the closed loop (module doc); inputs already checked by :func:`~antagonist.engine.arm.simulate_arm`.
+
+    With ``arm.activation_dynamics`` on, ``a0`` (6,) are the initial activation states, or
+    None to start them at the first command.
+    """
+    x0 = loop_start(arm, x0, a0)
+    n = loop_samples(controller, duration)
+    xs, acts, sig = np.empty((n + 1, x0.size)), np.zeros((n, 6)), np.zeros((n, 2, len(CONTROLLER_SIGNALS)))
+    field = np.ascontiguousarray(field, dtype=float).reshape(4)
+    start = arm.activation_dynamics.enabled and a0 is None
+    code, joint, k = run_loop_kernel(x0, tau, field, start, substeps, n, *loop_inputs(arm, controller), xs, acts,
+                                     sig)  # fmt: skip
     if code != 0:
-        x = xs[k]
-        name = ("shoulder", "elbow")[joint]
-        msg = divergence_message(int(code), k * ccs[0].dt, x[joint], x[2 + joint], sig[k, joint],
-                                 controller.options.activation_limit)  # fmt: skip
-        raise SimulationError(msg.replace("state alpha", f"{name}: q").replace("omega =", "qdot ="))
-    t = np.arange(n) * ccs[0].dt
-    return ArmLoopRun(t, xs[:n, :2].copy(), xs[:n, 2:].copy(), acts, sig)
+        raise SimulationError(arm_divergence_message(controller, int(code), int(joint), int(k), xs[k], sig[k]))
+    t = np.arange(n) * controller.constants()[0][0].dt
+    a = xs[:n, 4:10].copy() if arm.activation_dynamics.enabled else None
+    fibres = xs[:n, -6:].copy() if arm.tendon.enabled else None
+    return ArmLoopRun(t, xs[:n, :2].copy(), xs[:n, 2:4].copy(), acts, sig, a=a, fibres=fibres)
+
+
+def loop_start(arm, x0, a0=None) -> np.ndarray:
+    """The closed loop's initial state: (q, q̇), then a (``a0``, or zeros that the first command replaces)
+    with activation dynamics, then NaN fibres (set at rest in the loop) with compliant tendons."""
+    parts = [x0]
+    if arm.activation_dynamics.enabled:
+        parts.append(np.zeros(6) if a0 is None else np.asarray(a0, dtype=float))
+    if arm.tendon.enabled:
+        parts.append(np.full(6, np.nan))
+    return np.ascontiguousarray(np.concatenate(parts))
+
+
+def loop_samples(controller: ArmControllerSpec, duration: float) -> int:
+    """Controller samples of a closed loop of ``duration`` [s]."""
+    return max(1, round(duration * controller.options.sample_rate))
