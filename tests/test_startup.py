@@ -19,6 +19,7 @@ import pytest
 
 import antagonist
 from antagonist.engine.results import CSV_BLOCK_ROWS, CSV_FORMAT, SimulationResult, write_csv_rows
+from antagonist.viz import figure_worker
 
 PACKAGE = Path(antagonist.__file__).parent
 
@@ -73,7 +74,8 @@ def test_run_imports_neither_pyplot_nor_scipy_linalg(tmp_path):
     )
     mods = loaded(code, str(tmp_path / "out"))
     assert mods["numba"]
-    assert mods["matplotlib"]
+    # With a second core the figure is drawn by a worker process (test_figure_worker.py).
+    assert mods["matplotlib"] == (figure_worker.available_cores() < 2)
     assert not mods["matplotlib.pyplot"]
     assert not mods["scipy.linalg"]
     assert (tmp_path / "out" / "fig3-low.png").read_bytes().startswith(b"\x89PNG\r\n\x1a\n")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+
 from antagonist.cli.common import print_json, stdout_to_stderr
 from antagonist.errors import ValidationError
 
@@ -44,6 +46,18 @@ def add_parser(subparsers):
 
 
 def command(args) -> int:
+    from antagonist.viz.figure_worker import FigureWorker
+
+    # Started before numba is imported: it imports matplotlib while this process simulates.
+    worker = None if args.no_figure else FigureWorker.start()
+    try:
+        return _command(args, worker)
+    finally:
+        if worker is not None:
+            worker.close()
+
+
+def _command(args, worker) -> int:
     from antagonist.control.controller import GAIN_PRESETS
     from antagonist.engine.results import SUMMARY_UNITS
     from antagonist.engine.simulate import simulate
@@ -67,22 +81,23 @@ def command(args) -> int:
 
     data = read_scenario_file(file)
     if is_arm_scenario(data):
-        return _run_arm(args, data)
+        return _run_arm(args, data, worker)
     scenario = load_scenario(file, params=args.params, gains=args.gains)
     # The folder is made and checked writable before the run, and removed again if the
     # run fails before writing into it; each file is written atomically.
     # The run's files are written into a staging folder beside them and moved into place
     # only once all of them are complete, so a failure (a full disk, Ctrl-C) leaves the
-    # folder exactly as it was.
-    with output_folder(args.out) as out, stdout_to_stderr(args.json), staged_files(out) as stage:
+    # folder exactly as it was. The worker is stopped before the staging folder is removed.
+    with output_folder(args.out) as out, stdout_to_stderr(args.json), staged_files(out) as stage, _stopped(worker):
         result = simulate(scenario)
+        if not args.no_figure:
+            from antagonist.viz.plotting import time_series_data
+
+            figure = ("time_series", time_series_data(result, title=f"{scenario.name} ({scenario.params_label})"))
+            _submit(worker, figure, stage / f"{scenario.name}.png")
         staged = [result.to_csv(stage / f"{scenario.name}.csv"), result.write_metadata(stage / f"{scenario.name}.json")]
         if not args.no_figure:
-            from antagonist.viz.plotting import plot_time_series, save_figure
-
-            title = f"{scenario.name} ({scenario.params_label})"
-            axes = plot_time_series(result, title=title)
-            staged += save_figure(axes[0].figure, stage / f"{scenario.name}.png")
+            staged += _figure(worker, figure, stage / f"{scenario.name}.png")
     written = [out / p.name for p in staged]
     summary = result.summary()
     if args.json:
@@ -100,7 +115,25 @@ def command(args) -> int:
     return 0
 
 
-def _run_arm(args, data) -> int:
+def _stopped(worker):
+    """A block after which ``worker`` (if any) is stopped: no file of its is written once it is left."""
+    return contextlib.nullcontext() if worker is None else worker
+
+
+def _submit(worker, figure, path) -> None:
+    if worker is not None:
+        worker.submit(*figure, path)
+
+
+def _figure(worker, figure, path) -> list:
+    """The figure's files: the worker's, or drawn here if there is none or it did not write them."""
+    from antagonist.viz.figure_worker import draw_and_save
+
+    files = None if worker is None else worker.draw_or_none()
+    return files if files is not None else draw_and_save(*figure, path)
+
+
+def _run_arm(args, data, worker=None) -> int:
     """``antagonist run`` on an arm scenario (a top-level ``[arm]`` table): the same files, the arm's signals."""
     from antagonist.engine.arm_results import ARM_SUMMARY_UNITS, ArmScenarioResult
     from antagonist.outputs import output_folder, staged_files
@@ -111,17 +144,16 @@ def _run_arm(args, data) -> int:
             raise ValidationError(f"--{option}", "applies to one-joint scenarios; an arm scenario sets its own "
                                   "([arm.params], [arm.controller] gains)")  # fmt: skip
     scenario = arm_scenario_from_dict(data)
-    with output_folder(args.out) as out, stdout_to_stderr(args.json), staged_files(out) as stage:
+    with output_folder(args.out) as out, stdout_to_stderr(args.json), staged_files(out) as stage, _stopped(worker):
         result = ArmScenarioResult.of(scenario)
         name = scenario.name
+        if not args.no_figure:
+            kwargs = {"target": scenario.target_hand(), "title": f"{name} (two-joint arm)"}
+            figure = ("arm_run", {"signals": result.signals(), **kwargs})
+            _submit(worker, figure, stage / f"{name}.png")
         staged = [result.to_csv(stage / f"{name}.csv"), result.write_metadata(stage / f"{name}.json")]
         if not args.no_figure:
-            from antagonist.viz.arm_run_figure import draw_arm_run
-            from antagonist.viz.canvas import save_figure
-
-            target = scenario.target_hand()
-            fig = draw_arm_run(result.signals(), target=target, title=f"{name} (two-joint arm)")
-            staged += save_figure(fig, stage / f"{name}.png")
+            staged += _figure(worker, figure, stage / f"{name}.png")
     written = [out / p.name for p in staged]
     if args.json:
         from antagonist.engine.arm_results import ARM_SIGNAL_UNITS

@@ -14,6 +14,7 @@ from antagonist.viz.canvas import SAVE_STYLE, pyplot, save_figure, subplots
 __all__ = [
     "SAVE_STYLE",
     "add_caption",
+    "draw_time_series",
     "plot_activations",
     "plot_controller_output",
     "plot_muscle_activations",
@@ -26,6 +27,7 @@ __all__ = [
     "save_figure",
     "shade_phases",
     "subplots",
+    "time_series_data",
 ]
 
 ALPHA_LABEL = "joint angle α [rad]"
@@ -38,11 +40,25 @@ TIME_LABEL = "time t [s]"
 MAX_SWITCH_LINES = 50
 
 
-def _switch_lines(ax, result):
-    times = result.info.get("switch_times", [])
+def _switch_lines(ax, times):
     if len(times) <= MAX_SWITCH_LINES:
         for t in times:
             ax.axvline(t, color="0.6", lw=0.6, ls=":", zorder=0)
+
+
+def time_series_data(result, *, title: str | None = None) -> dict:
+    """What :func:`plot_time_series` draws of ``result``, as the keyword arguments of
+    :func:`draw_time_series`: plain arrays and numbers (picklable, no scenario object)."""
+    sc = result.scenario
+    names = ("alpha", "stiffness", "u1", "a1", "u2", "a2") if "u1" in result.signals else ("alpha", "stiffness")
+    return {
+        "time": result.time,
+        "series": {name: result[name] for name in names},
+        "alpha_star": sc.alpha_star,
+        "limits": (sc.plant.joint.alpha_min, sc.plant.joint.alpha_max),
+        "switch_times": list(result.info.get("switch_times", [])),
+        "title": title,
+    }
 
 
 def plot_time_series(result, axes=None, *, title: str | None = None):
@@ -51,34 +67,41 @@ def plot_time_series(result, axes=None, *, title: str | None = None):
     Dotted vertical lines mark the switch times of the inputs; a dashed line the target
     angle α* when the scenario has one, and the ends of the working range. A run with
     activation dynamics (signals ``u1``, ``u2``) gets a third axis with the excitations u
-    (dashed) and the activations a at the muscles (solid).
+    (dashed) and the activations a at the muscles (solid). The drawing itself is
+    :func:`draw_time_series` on :func:`time_series_data`.
     """
-    dynamics = "u1" in result.signals
+    return draw_time_series(**time_series_data(result, title=title), axes=axes)
+
+
+def draw_time_series(time, series, *, alpha_star=None, limits, switch_times=(), title=None, axes=None):
+    """:func:`plot_time_series` from plain data: ``series`` maps ``alpha``, ``stiffness`` (and, with
+    activation dynamics, ``u1``, ``a1``, ``u2``, ``a2``) to arrays over ``time`` [s]; ``limits`` is
+    (α_min, α_max) [rad], ``alpha_star`` the target angle [rad] or None, ``switch_times`` [s]."""
+    dynamics = "u1" in series
     if axes is None:
         rows = 3 if dynamics else 2
         _fig, axes = subplots(rows, 1, sharex=True, figsize=(7, 5 + 2 * (rows - 2)), constrained_layout=True)
     ax_a, ax_k = axes[0], axes[1]
-    sc = result.scenario
-    ax_a.plot(result.time, result.alpha, color="k", lw=1.2, label="α")
-    if sc.alpha_star is not None:
-        ax_a.axhline(sc.alpha_star, color="tab:blue", ls="--", lw=0.9, label="α*")
-    for i, lim in enumerate((sc.plant.joint.alpha_min, sc.plant.joint.alpha_max)):
+    ax_a.plot(time, series["alpha"], color="k", lw=1.2, label="α")
+    if alpha_star is not None:
+        ax_a.axhline(alpha_star, color="tab:blue", ls="--", lw=0.9, label="α*")
+    for i, lim in enumerate(limits):
         ax_a.axhline(lim, color="tab:red", ls="-.", lw=0.7, label="working range" if i == 0 else None)
     ax_a.set_ylabel(ALPHA_LABEL)
     ax_a.legend(loc="upper right", fontsize=8)
-    ax_k.plot(result.time, result.stiffness, color="tab:green", lw=1.2)
+    ax_k.plot(time, series["stiffness"], color="tab:green", lw=1.2)
     ax_k.set_ylabel(K_LABEL)
     if dynamics and len(axes) > 2:
         ax_u = axes[2]
         for name, color, muscle in (("1", "tab:red", "M1 (extensor)"), ("2", "tab:blue", "M2 (flexor)")):
-            ax_u.plot(result.time, result[f"u{name}"], color=color, ls="--", lw=0.9, label=f"u{name}, {muscle}")
-            ax_u.plot(result.time, result[f"a{name}"], color=color, lw=1.2, label=f"a{name}, {muscle}")
+            ax_u.plot(time, series[f"u{name}"], color=color, ls="--", lw=0.9, label=f"u{name}, {muscle}")
+            ax_u.plot(time, series[f"a{name}"], color=color, lw=1.2, label=f"a{name}, {muscle}")
         ax_u.set_ylabel("excitation u, activation a [-]")
         ax_u.set_ylim(-0.05, 1.05)
         ax_u.legend(loc="upper right", fontsize=7, ncol=2)
     axes[-1].set_xlabel(TIME_LABEL)
     for ax in axes:
-        _switch_lines(ax, result)
+        _switch_lines(ax, switch_times)
         ax.grid(alpha=0.3)
     if title:
         ax_a.set_title(title, fontsize=10)
