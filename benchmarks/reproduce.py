@@ -5,6 +5,7 @@ Run from the project root::
     python benchmarks/reproduce.py                        # --jobs 1 and the default, 3 runs each
     python benchmarks/reproduce.py --jobs 1 2 --runs 5
     python benchmarks/reproduce.py --baseline-src OTHER/src   # beside another checkout of the package
+    python benchmarks/reproduce.py --baseline-src OTHER/src --paper-only   # the paper's steps only
 
 Each configuration is run once to warm up (the compiled kernels are cached after it),
 then ``--runs`` times, the configurations interleaved so that a change in the machine's
@@ -34,10 +35,10 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 MAIN = "import sys; from antagonist.cli import main; sys.exit(main(sys.argv[1:]))"
 
 
-def run_once(src: Path, jobs: int | None, out: Path) -> tuple[float, float]:
-    """One ``reproduce`` into ``out`` with the package in ``src``; its wall time and its CPU time
-    (user and system, its workers' included) [s]."""
-    args = [sys.executable, "-c", MAIN, "reproduce", "--quiet", "--out", str(out)]
+def run_once(src: Path, jobs: int | None, out: Path, extra: tuple[str, ...] = ()) -> tuple[float, float]:
+    """One ``reproduce`` into ``out`` with the package in ``src`` (``extra``: more arguments); its wall
+    time and its CPU time (user and system, its workers' included) [s]."""
+    args = [sys.executable, "-c", MAIN, "reproduce", "--quiet", "--out", str(out), *extra]
     if jobs is not None:
         args += ["--jobs", str(jobs)]
     env = dict(os.environ, PYTHONPATH=str(src))
@@ -58,21 +59,28 @@ def main(argv=None) -> int:
     parser.add_argument(
         "--baseline-src", type=Path, default=None, help="also time the package in this src folder, first, as it runs"
     )
+    parser.add_argument(
+        "--paper-only", action="store_true", help="run this tree with --paper-only (the baseline as it is)"
+    )
     args = parser.parse_args(argv)
     if args.runs < 1:
         parser.error("--runs must be at least 1")
-    configs = [(f"baseline ({args.baseline_src.name})", args.baseline_src.resolve(), None)] if args.baseline_src else []
+    ours = ("--paper-only",) if args.paper_only else ()
+    configs = (
+        [(f"baseline ({args.baseline_src.name})", args.baseline_src.resolve(), None, ())] if args.baseline_src else []
+    )
     for jobs in args.jobs:
-        configs.append(("--jobs default" if jobs == 0 else f"--jobs {jobs}", SRC, jobs or None))
-    times: dict[str, list[float]] = {label: [] for label, _, _ in configs}
-    cpu: dict[str, list[float]] = {label: [] for label, _, _ in configs}
+        label = ("--jobs default" if jobs == 0 else f"--jobs {jobs}") + (" --paper-only" if ours else "")
+        configs.append((label, SRC, jobs or None, ours))
+    times: dict[str, list[float]] = {label: [] for label, *_ in configs}
+    cpu: dict[str, list[float]] = {label: [] for label, *_ in configs}
     with tempfile.TemporaryDirectory() as tmp:
-        for label, src, jobs in configs:
-            wall, _ = run_once(src, jobs, Path(tmp) / "warm-up")
+        for label, src, jobs, extra in configs:
+            wall, _ = run_once(src, jobs, Path(tmp) / "warm-up", extra)
             print(f"warm-up {label}: {wall:.1f} s", file=sys.stderr)
         for k in range(args.runs):
-            for i, (label, src, jobs) in enumerate(configs):
-                wall, used = run_once(src, jobs, Path(tmp) / f"run-{k}-{i}")
+            for i, (label, src, jobs, extra) in enumerate(configs):
+                wall, used = run_once(src, jobs, Path(tmp) / f"run-{k}-{i}", extra)
                 times[label].append(wall)
                 cpu[label].append(used)
                 load = os.getloadavg()[0]
@@ -81,7 +89,7 @@ def main(argv=None) -> int:
     print(f"`antagonist reproduce`, warm, {args.runs} runs each, {os.cpu_count()} cores\n")
     print("| configuration | median wall [s] | fastest [s] | slowest [s] | speed-up over the first | median CPU [s] |")
     print("|---|---|---|---|---|---|")
-    for label, _, _ in configs:
+    for label, *_ in configs:
         t, median = times[label], statistics.median(times[label])
         print(
             f"| {label} | {median:.1f} | {min(t):.1f} | {max(t):.1f} | {first / median:.2f} "
