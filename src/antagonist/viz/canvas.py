@@ -66,8 +66,8 @@ LAYOUT_DECIMALS = 10
 VECTOR_FORMATS = frozenset({"svg", "svgz", "pdf", "eps", "ps"})
 
 
-def _freeze_layout(fig, dpi: float):
-    """Run the figure's layout engine once at ``dpi``, round the axes' positions, switch it off.
+def _freeze_layout(fig, dpi: float, *, solved: bool = False):
+    """Round the axes' positions the figure's layout engine solved at ``dpi``, and switch it off.
 
     The constrained layout solves for the axes' positions anew at every draw, and its
     solution varies in the last bits from process to process (with the memory layout,
@@ -76,15 +76,19 @@ def _freeze_layout(fig, dpi: float):
     printed coordinates; rounded and fixed, the positions are the same in every run.
     Raster images are saved before this, with the layout as solved: they do not show
     the last bits, and the rounding could move a few anti-aliased pixels of dense curves.
+    ``solved``: a raster image was just saved at ``dpi``, so its draw left the solution in
+    place; otherwise the layout is run here once (a draw without rendering), a sixth of
+    the time of saving a figure as PNG and SVG.
     """
     if fig.get_layout_engine() is None:
         return
-    screen_dpi = fig.dpi
-    fig.set_dpi(dpi)  # text extents, hence the layout, depend on the resolution
-    try:
-        fig.draw_without_rendering()
-    finally:
-        fig.set_dpi(screen_dpi)
+    if not solved:
+        screen_dpi = fig.dpi
+        fig.set_dpi(dpi)  # text extents, hence the layout, depend on the resolution
+        try:
+            fig.draw_without_rendering()
+        finally:
+            fig.set_dpi(screen_dpi)
     for ax in fig.axes:
         for which in ("original", "active"):
             bounds = np.round(ax.get_position(original=which == "original").bounds, LAYOUT_DECIMALS)
@@ -99,8 +103,8 @@ def save_figure(fig, path: str | Path, *, formats=("png",), dpi: int = 150) -> l
     (:mod:`antagonist.outputs`): a failed save (a full disk, Ctrl-C) leaves the previous
     file, if any, and no temporary file; the figure is closed either way. Metadata that
     would change between runs (creation date, software version) is left out, vector
-    formats are saved with the layout rounded (:func:`_freeze_layout`), after the raster
-    ones, and :data:`SAVE_STYLE` fixes the salt of the SVG ids, so that repeated runs
+    formats are saved after the raster ones with the layout their draw solved, rounded
+    (:func:`_freeze_layout`), and :data:`SAVE_STYLE` fixes the salt of the SVG ids, so that repeated runs
     give identical files.
     """
     import matplotlib
@@ -113,7 +117,7 @@ def save_figure(fig, path: str | Path, *, formats=("png",), dpi: int = 150) -> l
         with matplotlib.rc_context(SAVE_STYLE):
             for fmt in [*raster, *vector]:
                 if vector and fmt == vector[0]:
-                    _freeze_layout(fig, dpi)
+                    _freeze_layout(fig, dpi, solved=bool(raster))
                 target = base.with_suffix("." + fmt)
                 meta = {"Software": None} if fmt == "png" else {"Date": None, "Creator": None} if fmt == "svg" else {}
                 with atomic_path(target) as tmp:
