@@ -23,6 +23,7 @@ import os
 import queue
 import shutil
 import signal
+import sys
 import tempfile
 import threading
 from collections.abc import Callable
@@ -212,10 +213,24 @@ _RUNS: dict[tuple, Runs] = {}
 
 
 def _start_worker(parent: int):
+    import atexit
+
     from antagonist.experiments.sweep.executors import die_with_parent
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     die_with_parent(parent)
+    # The last exit handler (the first registered): the worker's results have gone through
+    # the pipe by then, and its files are closed; skipping the teardown of its modules
+    # (numba's, matplotlib's: about 0.3 s of CPU) ends it that much sooner, and the pool's
+    # shutdown, which this process waits for before it writes the report, with it.
+    atexit.register(_end_now)
+
+
+def _end_now():
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(Exception):
+            stream.flush()
+    os._exit(0)
 
 
 def _work(step: Step, stage: str, params: tuple[str, ...]) -> StepOutput:
