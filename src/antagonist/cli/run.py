@@ -76,12 +76,14 @@ def _command(args, worker) -> int:
             "--gains", f"unknown gain preset {args.gains!r}; choose one of: {', '.join(GAIN_PRESETS)}"
         )
     file = resolve_file(args.scenario, "scenario")
-    from antagonist.scenario.arm import is_arm_scenario
     from antagonist.scenario.toml import read_scenario_file
 
     data = read_scenario_file(file)
-    if is_arm_scenario(data):
-        return _run_arm(args, data, worker)
+    if "arm" in data:  # scenario.arm.is_arm_scenario, without importing the arm's model for a one-joint run
+        from antagonist.scenario.arm import is_arm_scenario
+
+        if is_arm_scenario(data):
+            return _run_arm(args, data, worker)
     scenario = load_scenario(file, params=args.params, gains=args.gains)
     # The folder is made and checked writable before the run, and removed again if the
     # run fails before writing into it; each file is written atomically.

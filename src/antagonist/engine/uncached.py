@@ -24,10 +24,10 @@ import numba
 __all__ = ["engine_functions"]
 
 
-def _family():
-    from antagonist.engine import batch, fixed_step, system
+def _family(with_batch: bool = True):
+    from antagonist.engine import fixed_step, system
 
-    return {
+    family = {
         "system_rhs_kernel": system.system_rhs_kernel,
         "system_rhs": system.system_rhs,
         "rk4_step_kernel": fixed_step.rk4_step_kernel,
@@ -36,8 +36,24 @@ def _family():
         "step_through_events_kernel": fixed_step.step_through_events_kernel,
         "sample_drive_kernel": fixed_step.sample_drive_kernel,
         "run_fixed_step_kernel": fixed_step.run_fixed_step_kernel,
-        "_run_many": batch._run_many,
     }
+    if with_batch:
+        from antagonist.engine import batch
+
+        family["_run_many"] = batch._run_many
+    return family
+
+
+class _Cached(SimpleNamespace):
+    """The cached entry points; the batch loop ``_run_many`` is looked up when first asked for,
+    so that a single run does not import the batch engine (a fortieth of ``antagonist run``)."""
+
+    def __getattr__(self, name):
+        if name == "_run_many":
+            from antagonist.engine.batch import _run_many
+
+            return _run_many
+        raise AttributeError(f"no engine function {name!r}")
 
 
 @functools.cache
@@ -60,5 +76,5 @@ def _twins() -> SimpleNamespace:
 def engine_functions(builtin: bool) -> SimpleNamespace:
     """The engines' entry points: the cached ones for the package's drives, else in-memory copies."""
     if builtin:
-        return SimpleNamespace(**_family())
+        return _Cached(**_family(with_batch=False))
     return _twins()
