@@ -1,7 +1,8 @@
 """A command's figure drawn by a second process while the first one simulates.
 
-``antagonist run`` spends about half of its time importing matplotlib, drawing and
-encoding the PNG, and most of the rest importing numba, loading the compiled kernels and
+``antagonist run`` spends over a third of its time importing matplotlib, drawing and
+encoding the PNG (``run fig8``: 1.05 s with the figure, 0.66 s without, on the machine of
+the benchmarks), and most of the rest importing numba, loading the compiled kernels and
 simulating; the figure needs the run's data, nothing else. So, on a machine with a second
 core, the command starts a :class:`FigureWorker` before it imports numba: a fresh
 interpreter that imports numpy and matplotlib while this process simulates, then takes
@@ -85,17 +86,21 @@ class FigureWorker:
             [sys.executable, "-c", _BOOT, _json_path()],
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
-            start_new_session=True,  # a Ctrl-C at the terminal goes to this process alone
+            # A Ctrl-C at the terminal goes to this process alone (POSIX; a process group of its own on Windows).
+            start_new_session=True,
+            creationflags=getattr(subprocess, "CREATE_NEW_PROCESS_GROUP", 0),
         )
 
     @classmethod
     def start(cls) -> FigureWorker | None:
         """A new worker if one pays (:func:`worker_pays`) and can be started, else None."""
+        import subprocess
+
         if not worker_pays() or not sys.executable:
             return None
         try:
             return cls()
-        except (OSError, ValueError, subprocess_error()):
+        except (OSError, ValueError, subprocess.SubprocessError):
             return None
 
     def submit(self, drawer: str, kwargs: dict, path: str | Path) -> None:
@@ -148,12 +153,6 @@ class FigureWorker:
 
     def __exit__(self, *exc):
         self.close()
-
-
-def subprocess_error():
-    import subprocess
-
-    return subprocess.SubprocessError
 
 
 def _json_path() -> str:
