@@ -10,10 +10,11 @@ loop of ``run_fixed``: ``NRT_incref`` and ``NRT_decref`` the two hottest symbols
 
 :func:`borrowed` returns the same array (same data, shape and strides) with no memory
 record: numba's reference counting then skips it (``NRT_incref`` returns at once on a
-null record). The caller must keep the array itself alive while the borrowed one is in
-use: a kernel's own arguments are; an array a kernel allocates is freed after its last use,
-so a kernel that borrows from its own allocation calls :func:`alive` on it after the
-borrowed view's last use.
+null record); :func:`~antagonist.engine.lane_views.block_view` makes such views of a part
+of an array (a block of lanes). The caller must keep the array itself alive while the
+borrowed one is in use: a kernel's own arguments are; an array a kernel allocates is
+freed after its last use, so a kernel that borrows from its own allocation calls
+:func:`alive` on it after the borrowed view's last use.
 """
 
 from __future__ import annotations
@@ -62,8 +63,9 @@ def borrowed(typingctx, value):
 
 @intrinsic
 def alive(typingctx, array):
-    """A use of ``array`` that does nothing: numba keeps it (and what is borrowed from it) until here."""
-    if not isinstance(array, types.Array):
+    """A use of ``array`` (or a tuple of arrays) that does nothing: numba keeps it, and what is
+    borrowed from it, until here."""
+    if not _holds_arrays(array):
         return None
 
     def codegen(context, builder, signature, args):

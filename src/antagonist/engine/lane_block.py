@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 from numba.extending import overload
 
+from antagonist._borrow import alive as keep_alive
 from antagonist._borrow import borrowed
 from antagonist._jit import array_kernel, loop_kernel
 from antagonist.control.spec import ControllerDrive
@@ -248,47 +249,25 @@ def run_lanes_kernel(block, blocks, grid, substeps, record, memory, out, tokens,
     rows and the activations' index + 1 (known at compile time); ``likes`` = one lane's
     SystemConstants and drive record (the group's types and table shapes).
     """
-    # ``likes`` holds the group's drive record, whose tables are reference counted arrays
-    # shared by every thread: borrowed, reading their shapes per lane touches no counter.
-    likes = borrowed(likes)
-    workspaces, loads, drives, alive, index = blocks
+    # Every array is borrowed (no reference counts: antagonist._borrow), so that no counter
+    # is shared with the threads running other blocks, and none is updated at each call:
+    # ``likes`` holds the group's drive record, whose tables every lane's shapes are read
+    # from. ``keep_alive`` below keeps this call's own allocations until the end.
+    blocks, grid, substeps, record = borrowed(blocks), borrowed(grid), borrowed(substeps), borrowed(record)
+    memory, out, likes = borrowed(memory), borrowed(out), borrowed(likes)
+    workspaces, loads, drives, running, index = blocks
     rows, nr, nd = workspaces.shape[1], loads.shape[2], drives.shape[2]
     ns = len(tokens[0])
     held, words, flags = np.zeros((LANES, 2)), np.zeros(LANES, dtype=np.int64), np.zeros(LANES, dtype=np.int64)
     x, work, trial = np.zeros(ns), np.zeros((3, ns)), np.zeros(ns)  # work, trial: scratch kept for the block layout
-    # Views without reference counts: no counter is shared with the threads running other
-    # blocks, and none is updated at each call. The arrays above live to the end (below).
     lanes = (
         block_view(loads, block * LANES * nr * ROW_WIDTH, (LANES, nr, ROW_WIDTH)),
         block_view(drives, block * LANES * nd, (LANES, nd)),
-        block_view(held, 0, held.shape),
-        block_view(alive, block * LANES, (LANES,)),
+        borrowed(held),
+        block_view(running, block * LANES, (LANES,)),
         block_view(index, block * LANES, (LANES,)),
     )
-    scratch = (
-        block_view(words, 0, words.shape),
-        block_view(flags, 0, flags.shape),
-        block_view(x, 0, x.shape),
-        block_view(work, 0, work.shape),
-        block_view(trial, 0, trial.shape),
-    )
-    results = (
-        block_view(out[0], 0, out[0].shape),
-        block_view(out[1], 0, out[1].shape),
-        block_view(out[2], 0, out[2].shape),
-        block_view(out[3], 0, out[3].shape),
-        block_view(out[4], 0, out[4].shape),
-    )
-    _run_block(
-        block_view(workspaces, block * rows * LANES, (rows, LANES)),
-        lanes,
-        scratch,
-        block_view(grid, 0, grid.shape),
-        block_view(substeps, 0, substeps.shape),
-        block_view(record, 0, record.shape),
-        block_view(memory, 0, memory.shape),
-        results,
-        tokens,
-        likes,
-    )
-    return held.size + words.size + flags.size + x.size + work.size + trial.size  # keeps them alive until here
+    scratch = borrowed((words, flags, x, work, trial))
+    block_ws = block_view(workspaces, block * rows * LANES, (rows, LANES))
+    _run_block(block_ws, lanes, scratch, grid, substeps, record, memory, out, tokens, likes)
+    keep_alive((held, words, flags, x, work, trial))
