@@ -32,7 +32,9 @@ signal, so it is slower than the kernel alone). For the batch:
 ``antagonist.simulate_batch``.
 
 Agreement: max |α_A − α_B| over the run's samples (fig8 also over t < 2 s, before the
-collision; the batch over variants 0, n/2 and n − 1).
+collision; the batch over variants 0, n/2 and n − 1). Both trees get the calibrated
+preset's V_max as a number (``params.overrides``), so that a version that fits it at
+start-up runs the same plant as one that stores it.
 """
 
 from __future__ import annotations
@@ -51,6 +53,11 @@ from pathlib import Path
 import numpy as np
 
 BASE = {"fig3": 100, "fig8": 10, "batch": 1}  # calls per repeat in a round
+# The calibrated preset's V_max [m/s], given to both trees: older versions (ae69321) fit it
+# when they start, and the fit's last bits depend on the machine (3.6e-15 m/s apart
+# on an AMD EPYC from the value stored since), which alone moves α by ~1e-15 rad.
+_V_MAX = 9.264345909447941
+SAME_V_MAX = {"params.overrides.extensor.v_max": _V_MAX, "params.overrides.flexor.v_max": _V_MAX}
 STEPS_NOTE = "RK4 steps per run (grid intervals x substeps); the batch: summed over its variants"
 
 # --------------------------------------------------------------------------------------
@@ -111,7 +118,7 @@ def _batch_entry(n):
         break
     if simulate_batch is None:
         simulate_batch = ag.simulate_batch
-    base = read_scenario_file(ag.bundled_scenario("fig7"))
+    base = with_changes(read_scenario_file(ag.bundled_scenario("fig7")), SAME_V_MAX)
     rng = np.random.default_rng(7)
     amplitudes, stiffness = rng.uniform(1.0, 3.0, n), rng.uniform(3.0, 8.0, n)
     scenarios = [
@@ -151,7 +158,10 @@ def _worker(args):
             call()
             steps = steps()
         else:
-            scenario = ag.load_scenario(ag.bundled_scenario("fig3-high" if name == "fig3" else "fig8"))
+            from antagonist.scenario import read_scenario_file, scenario_from_dict, with_changes
+
+            data = read_scenario_file(ag.bundled_scenario("fig3-high" if name == "fig3" else "fig8"))
+            scenario = scenario_from_dict(with_changes(data, SAME_V_MAX))
             call, alpha, steps, entry = _kernel_entry(scenario)
             call()
         np.save(Path(args.tmp) / f"{args.tag}-{name}.npy", alpha())
@@ -329,7 +339,7 @@ def _table(workloads, rounds, infos, agreement, args):
             per_round = f"{statistics.median(paired):.3f} ({min(paired):.3f}, {max(paired):.3f})" if tag == "B" else ""
             tree = args.old if tag == "A" else args.new
             lines.append(
-                f"| {name} | {tag}: {tree.name} | {info['entry']} | {steps or ''} | {fmt(med)} | {fmt(min(times))} "
+                f"| {name} | {tag}: {tree.resolve().name} | {info['entry']} | {steps or ''} | {fmt(med)} | {fmt(min(times))} "
                 f"| {fmt(max(times))} | {per_step} | {ratio} | {per_round} | {agreement[name] if tag == 'B' else ''} |"
             )
     return "\n".join(lines)

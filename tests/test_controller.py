@@ -1,6 +1,7 @@
 """Controller blocks (section 5) one by one, then the closed loop of Figs. 7 and 8."""
 
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -28,6 +29,27 @@ def test_reference_pieces():
     np.testing.assert_array_equal(steps([0.0, 2.999, 3.0, 9.0]), [5.0, 5.0, 10.0, 10.0])
     # d/dt of -0.3 - 0.4 sin(pi t / 2) at t = 0 is -0.2 pi.
     assert ctl.reference_rate_kernel(0.0, ref.table()) == pytest.approx(-0.2 * np.pi)
+
+
+def _same_bits(a, b):
+    return np.float64(a).tobytes() == np.float64(b).tobytes()
+
+
+def test_a_reference_without_a_sine_skips_it_and_keeps_every_bit():
+    # value + slope s + amplitude sin(...) as one expression, against the kernels, which skip
+    # the sin/cos where the term is ±0; -0.0 bases are where a skip could flip a zero's sign.
+    rng = np.random.default_rng(3)
+    values = [0.0, -0.0, -0.3, 5.0]
+    for value in values:
+        for slope in (0.0, -0.0, 0.7):
+            for amplitude in (0.0, -0.0, 0.4):
+                for frequency in (0.0, 2.0):
+                    table = np.array([[0.0, value, slope, amplitude, frequency, rng.uniform(-3, 3)]])
+                    for t in (0.0, 0.25, 1.5):
+                        full = value + slope * t + amplitude * math.sin(frequency * t + table[0, 5])
+                        rate = slope + amplitude * frequency * math.cos(frequency * t + table[0, 5])
+                        assert _same_bits(ctl.reference_kernel(t, table), full), (table, t)
+                        assert _same_bits(ctl.reference_rate_kernel(t, table), rate), (table, t)
 
 
 def test_compliant_offset_sign_and_bound():

@@ -41,7 +41,7 @@ from __future__ import annotations
 import math
 
 from antagonist._jit import array_kernel, inline_kernel, larger, leaf_kernel, loop_kernel, smaller
-from antagonist.inputs.schedule import knot_index_kernel
+from antagonist.control.references import reference_kernel, reference_rate_kernel
 from antagonist.model.joint import joint_stiffness_kernel, joint_stiffness_parts_kernel, stiffness_from_parts_kernel
 
 __all__ = [
@@ -68,22 +68,6 @@ __all__ = [
     "window_kernel",
     "windup_kernel",
 ]
-
-
-@array_kernel
-def reference_kernel(t, table):
-    """A piecewise reference (:class:`Reference`) at time t."""
-    i = knot_index_kernel(t, table)
-    s = t - table[i, 0]
-    return table[i, 1] + table[i, 2] * s + table[i, 3] * math.sin(table[i, 4] * s + table[i, 5])
-
-
-@array_kernel
-def reference_rate_kernel(t, table):
-    """dr/dt of a piecewise reference at time t."""
-    i = knot_index_kernel(t, table)
-    s = t - table[i, 0]
-    return table[i, 2] + table[i, 3] * table[i, 4] * math.cos(table[i, 4] * s + table[i, 5])
 
 
 @leaf_kernel
