@@ -337,9 +337,9 @@ def _table(workloads, rounds, infos, agreement, args):
             per_step = f"{med / steps * 1e6:.3f}" if steps else ""
             ratio = f"{med / statistics.median(a):.3f}" if tag == "B" else ""
             per_round = f"{statistics.median(paired):.3f} ({min(paired):.3f}, {max(paired):.3f})" if tag == "B" else ""
-            tree = args.old if tag == "A" else args.new
+            tree = (args.old if tag == "A" else args.new).resolve()
             lines.append(
-                f"| {name} | {tag}: {tree.resolve().name} | {info['entry']} | {steps or ''} | {fmt(med)} | {fmt(min(times))} "
+                f"| {name} | {tag}: {tree.name} | {info['entry']} | {steps or ''} | {fmt(med)} | {fmt(min(times))} "
                 f"| {fmt(max(times))} | {per_step} | {ratio} | {per_round} | {agreement[name] if tag == 'B' else ''} |"
             )
     return "\n".join(lines)
