@@ -165,11 +165,21 @@ def _fixture_runs():
     }
 
 
+# The fixture was written on one machine; the closed-loop runs' inputs come partly from numpy's
+# array functions, whose SIMD paths numpy picks by the CPU (np.show_runtime()): on an AMD EPYC
+# with AVX-512 (X86_V4, AVX512_ICL) arm-reach-curl moved by 1.6e-15 rad, and by 7e-15 with
+# NPY_DISABLE_CPU_FEATURES="X86_V4 AVX512_ICL". Same machine, same bits (tests/test_arm_batch.py
+# and the scenario tests compare runs exactly); across machines the last bits, hence 1e-12.
+# Activation dynamics with tau = 0.1 ms move the runs by 4e-5 rad or more (the tests above).
+CROSS_MACHINE_TOL = 1e-12  # rad, rad/s, s
+
+
 @pytest.mark.parametrize("name", ["open-rk4", "arm-reach", "arm-reach-curl"])
-def test_the_default_arm_is_bit_for_bit_the_one_before_these_parts(name):
+def test_the_default_arm_is_the_one_before_these_parts(name):
     table = np.loadtxt(FIXTURE / f"{name}.csv", delimiter=",", skiprows=1)
     run = _fixture_runs()[name]()
     rows = table[:, 0].astype(int)
     assert rows[-1] == run.t.size - 1
     got = np.column_stack([run.t, run.q, run.qdot])[rows]
-    assert np.array_equal(got, table[:, 1:]), np.abs(got - table[:, 1:]).max()
+    assert np.array_equal(got[:, 0], table[:, 1])  # the sample times: exact everywhere
+    np.testing.assert_allclose(got, table[:, 1:], rtol=0, atol=CROSS_MACHINE_TOL)
