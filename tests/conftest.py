@@ -25,7 +25,7 @@ from antagonist._jit import compile_cache_folder
 from antagonist.cli import main
 
 #: Test modules that share the session's reproduction (:func:`reproduction_dir`): one group.
-REPRODUCTION_MODULES = {"test_reproduce", "test_regression", "test_reproduce_parallel"}
+REPRODUCTION_MODULES = {"test_reproduce", "test_regression", "test_reproduce_parallel", "test_report_browser"}
 
 
 def pytest_collection_modifyitems(items):
@@ -69,8 +69,8 @@ def rng():
 
 @pytest.fixture(scope="session")
 def reproduction_dir(tmp_path_factory):
-    """One `antagonist reproduce` run, shared by test_reproduce and test_regression (it takes
-    most of a minute); tests only read it."""
+    """One `antagonist reproduce` run, shared by the :data:`REPRODUCTION_MODULES` (one worker:
+    it takes a minute warm, two with a cold compiled-code cache); tests only read it."""
     out = tmp_path_factory.mktemp("reproduction")
     assert main(["reproduce", "--out", str(out)]) == 0
     return out

@@ -7,6 +7,11 @@ arithmetic operation for operation, so the states, excitations and controller si
 are in fact equal bit for bit, which the tests check as well. Groups are 33 to 40
 variants: a full block of LANES = 32 and a partial one, whose padding lanes must not
 disturb anything.
+
+Each drive type, state layout and load-table size is a compilation of the lane kernel of its
+own (20-60 s with a cold cache). The closed loop is tested on Fig. 7 only (one compilation):
+simulate_batch runs closed loops on the prange kernel, not here, and the layouts (activation
+states) and contacts (stops, an obstacle) are tested on the open loop.
 """
 
 import dataclasses
@@ -92,23 +97,6 @@ def test_open_loop_with_activation_dynamics_lanes(rng):
     plans, lanes, scalar = lanes_and_scalar(scenarios)
     assert plans[0].run.x0.size == 4
     assert_lanes_match(plans, lanes, scalar)
-
-
-def test_closed_loop_with_activation_dynamics_lanes(rng):
-    # A controller driving four states; the activations start at the first sample's u(0).
-    changes = [{"duration": 1.0, "controller.stiffness": k} for k in rng.uniform(2.5, 3.5, 33)]
-    plans, lanes, scalar = lanes_and_scalar(variants("fig8-activation", changes))
-    assert np.isnan(plans[0].run.x0[2:]).all()
-    assert_lanes_match(plans, lanes, scalar)
-
-
-def test_fig8_collision_lanes_within_tolerance_up_to_the_collision(rng):
-    # The collision with the obstacle (2-4 s) at 2 kHz; the requirement holds up to it, and
-    # the lanes are in fact the scalar engine's numbers all the way (bit for bit).
-    scenarios = variants("fig8", [{"controller.stiffness": k} for k in rng.uniform(2.5, 3.5, 33)])
-    plans, lanes, scalar = lanes_and_scalar(scenarios)
-    assert_lanes_match(plans, lanes, scalar, until=2.0)
-    assert all(s[:, 0].max() > -0.1 for s, *_ in scalar)  # every variant pushes into the obstacle
 
 
 def test_a_failing_lane_stops_alone_with_the_scalar_engines_code_and_message():
