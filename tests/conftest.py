@@ -15,6 +15,9 @@ import contextlib
 import importlib
 import os
 import signal
+import subprocess
+import sys
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -35,6 +38,47 @@ def pytest_collection_modifyitems(items):
     for item in items:
         module = Path(item.nodeid.split("::")[0]).stem  # doctest items too
         item.add_marker(pytest.mark.xdist_group("reproduction" if module in REPRODUCTION_MODULES else module))
+
+
+# The kernels most test modules share, compiled before pytest-xdist starts its workers, in
+# two processes side by side (about 95 s on 2 cores with a cold cache, nothing when warm):
+# otherwise each worker compiles them as its first test needs them, often both at once.
+WARM_UP = (
+    """
+    import antagonist as ag
+    ag.simulate(ag.load_scenario(ag.bundled_scenario("fig3-high")))
+    ag.simulate(ag.load_scenario(ag.bundled_scenario("fig8")))
+    ag.simulate_batch([ag.load_scenario(ag.bundled_scenario("fig7"))] * 2)
+    """,
+    """
+    import antagonist as ag
+    from antagonist.engine.arm_results import simulate_arm_scenario
+    from antagonist.scenario.arm import read_arm_scenario
+    sc = ag.load_scenario(ag.bundled_scenario("fig3-high"))
+    ag.simulate_batch([sc] * 33)
+    ag.simulate(sc.replace(solver=ag.SolverOptions(engine="reference")))
+    simulate_arm_scenario(read_arm_scenario("arm-reach"))
+    """,
+)
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_sessionstart(session):
+    """With workers (``-n 2``), compile :data:`WARM_UP` first, in this process's cache root.
+
+    A warm-up that fails only prints why: the tests that run the same code then fail with
+    the full story."""
+    option = session.config.option
+    if hasattr(session.config, "workerinput") or option.collectonly or not getattr(option, "numprocesses", 0):
+        return
+    procs = [
+        subprocess.Popen([sys.executable, "-c", textwrap.dedent(code)], stderr=subprocess.PIPE, text=True)
+        for code in WARM_UP
+    ]
+    for proc in procs:
+        _, err = proc.communicate()
+        if proc.returncode != 0:
+            sys.stderr.write(f"compiling the shared kernels first failed (the tests will show it):\n{err}\n")
 
 
 @pytest.fixture(scope="session", autouse=True)
