@@ -18,6 +18,7 @@ import signal
 import subprocess
 import sys
 import textwrap
+import time
 from pathlib import Path
 
 import numpy as np
@@ -71,6 +72,7 @@ def pytest_sessionstart(session):
     option = session.config.option
     if hasattr(session.config, "workerinput") or option.collectonly or not getattr(option, "numprocesses", 0):
         return
+    start = time.perf_counter()
     procs = [
         subprocess.Popen([sys.executable, "-c", textwrap.dedent(code)], stderr=subprocess.PIPE, text=True)
         for code in WARM_UP
@@ -79,6 +81,9 @@ def pytest_sessionstart(session):
         _, err = proc.communicate()
         if proc.returncode != 0:
             sys.stderr.write(f"compiling the shared kernels first failed (the tests will show it):\n{err}\n")
+    # Said, because pytest's own clock starts after this and leaves it out.
+    seconds = time.perf_counter() - start
+    sys.stderr.write(f"tests/conftest.py: the shared kernels compiled or loaded in {seconds:.1f} s\n")
 
 
 @pytest.fixture(scope="session", autouse=True)
