@@ -65,12 +65,15 @@ WARM_UP = (
 
 @pytest.hookimpl(tryfirst=True)
 def pytest_sessionstart(session):
-    """With workers (``-n 2``), compile :data:`WARM_UP` first, in this process's cache root.
+    """For the whole suite with workers (plain ``pytest``, as ``.ci/run``), compile
+    :data:`WARM_UP` first, in this process's cache root; not for a selection (paths, ``-k``,
+    ``-m``), which may need none of it.
 
     A warm-up that fails only prints why: the tests that run the same code then fail with
     the full story."""
-    option = session.config.option
-    if hasattr(session.config, "workerinput") or option.collectonly or not getattr(option, "numprocesses", 0):
+    config, option = session.config, session.config.option
+    whole = config.args_source == pytest.Config.ArgsSource.TESTPATHS and not (option.keyword or option.markexpr)
+    if hasattr(config, "workerinput") or option.collectonly or not getattr(option, "numprocesses", 0) or not whole:
         return
     start = time.perf_counter()
     procs = [
