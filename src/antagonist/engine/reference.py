@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from antagonist._jit import compiled_entry
 from antagonist.engine.guards import _round_down, out_of_bounds_message, rk4_stable_step
 from antagonist.engine.prepare import RunPlan
 from antagonist.errors import SimulationError, ValidationError
@@ -226,6 +227,8 @@ def run_reference(plan: RunPlan):
     if not holds:  # the states that start from the first command are set from the schedule at t = 0
         sample_drive_kernel(0.0, True, y, held, sc, drive, loads, memory, control[0])
     budget = _Budget(plan)
+    # Called at every evaluation: without numba's per-call type checks of the records.
+    rates = compiled_entry(system_rhs, 0.0, 0.0, y.copy(), held, sc, drive, loads, np.empty(y.size))
     k = 0  # next sample to record
     for i in range(boundaries.size):
         a = boundaries[i]
@@ -244,7 +247,7 @@ def run_reference(plan: RunPlan):
         def rhs(t, x, t_window=t_window):
             budget.spend(t, x)
             dx = np.empty(x.size)
-            system_rhs(t, t_window, x, held, sc, drive, loads, dx)
+            rates(float(t), t_window, np.ascontiguousarray(x, dtype=np.float64), held, sc, drive, loads, dx)
             return dx
 
         if holds:
