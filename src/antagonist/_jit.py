@@ -80,7 +80,6 @@ __all__ = [
     "array_kernel",
     "cache_root",
     "compile_cache_folder",
-    "compiled_entry",
     "elementwise",
     "inline_kernel",
     "kernel",
@@ -388,20 +387,3 @@ def elementwise(compiled):
         return float(out) if out.ndim == 0 else out
 
     return apply
-
-
-def compiled_entry(dispatcher, *args):
-    """The machine code ``dispatcher`` runs for arguments of the types of ``args``, as a callable.
-
-    For a function called from Python many times with arguments of the same types (a
-    right-hand side handed to ``scipy.integrate.solve_ivp``): numba's dispatcher works
-    out the argument types at every call, which for the kernels' records (NamedTuples of
-    numbers and arrays) took 7 µs per call against 0.9 µs for the call itself. It is
-    called once here with ``args`` (compiling or loading the code), so it must be
-    harmless to run. The callable converts each argument to the compiled type without
-    checking it: pass the types given here (arrays C-contiguous float64 where they were).
-    Falls back to the dispatcher where numba files the code under other types.
-    """
-    dispatcher(*args)
-    compiled = dispatcher.overloads.get(tuple(numba.typeof(a) for a in args))
-    return dispatcher if compiled is None else compiled.entry_point

@@ -18,9 +18,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
-from antagonist._jit import compiled_entry
 from antagonist.engine.guards import _round_down, out_of_bounds_message, rk4_stable_step
 from antagonist.engine.prepare import RunPlan
 from antagonist.errors import SimulationError, ValidationError
@@ -199,6 +199,23 @@ def _first_implausible(values, lower, upper) -> int:
     return int(bad[0]) if bad.size else -1
 
 
+def _compiled_entry(dispatcher, *args):
+    """The machine code ``dispatcher`` runs for arguments of the types of ``args``, as a callable.
+
+    For a function called from Python many times with arguments of the same types (a
+    right-hand side handed to ``scipy.integrate.solve_ivp``): numba's dispatcher works
+    out the argument types at every call, which for the kernels' records (NamedTuples of
+    numbers and arrays) took 7 µs per call against 0.9 µs for the call itself. It is
+    called once here with ``args`` (compiling or loading the code), so it must be
+    harmless to run. The callable converts each argument to the compiled type without
+    checking it: pass the types given here (arrays C-contiguous float64 where they were).
+    Falls back to the dispatcher where numba files the code under other types.
+    """
+    dispatcher(*args)
+    compiled = dispatcher.overloads.get(tuple(numba.typeof(a) for a in args))
+    return dispatcher if compiled is None else compiled.entry_point
+
+
 def run_reference(plan: RunPlan):
     """Integrate ``plan``; returns (states, excitations, control, info) per drive sample."""
     from scipy.integrate import solve_ivp  # imported here: it takes 0.3 s, and only this engine needs it
@@ -228,7 +245,7 @@ def run_reference(plan: RunPlan):
         sample_drive_kernel(0.0, True, y, held, sc, drive, loads, memory, control[0])
     budget = _Budget(plan)
     # Called at every evaluation: without numba's per-call type checks of the records.
-    rates = compiled_entry(system_rhs, 0.0, 0.0, y.copy(), held, sc, drive, loads, np.empty(y.size))
+    rates = _compiled_entry(system_rhs, 0.0, 0.0, y.copy(), held, sc, drive, loads, np.empty(y.size))
     k = 0  # next sample to record
     for i in range(boundaries.size):
         a = boundaries[i]
