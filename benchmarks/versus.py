@@ -32,8 +32,8 @@ signal, so it is slower than the kernel alone). For the batch:
 ``antagonist.simulate_batch``.
 
 Agreement: max |α_A − α_B| over the run's samples (fig8 also over t < 2 s, before the
-collision; the batch over variants 0, n/2 and n − 1). Both trees get the calibrated
-preset's V_max as a number (``params.overrides``), so that a version that fits it at
+collision; the batch over variants 0, n/2 and n − 1). Both trees get tree B's stored
+calibrated V_max as a number (``params.overrides``), so that a version that fits it at
 start-up runs the same plant as one that stores it.
 """
 
@@ -53,11 +53,29 @@ from pathlib import Path
 import numpy as np
 
 BASE = {"fig3": 100, "fig8": 10, "batch": 1}  # calls per repeat in a round
-# The calibrated preset's V_max [m/s], given to both trees: older versions (ae69321) fit it
-# when they start, and the fit's last bits depend on the machine (3.6e-15 m/s apart
-# on an AMD EPYC from the value stored since), which alone moves α by ~1e-15 rad.
-_V_MAX = 9.264345909447941
-SAME_V_MAX = {"params.overrides.extensor.v_max": _V_MAX, "params.overrides.flexor.v_max": _V_MAX}
+# Tree B's calibrated V_max [m/s], read from it and given to both trees as a number: older
+# versions (ae69321) fit it when they start, and the fit's last bits depend on the machine
+# (3.6e-15 m/s apart on an AMD EPYC from the value stored since), which alone moves α by ~1e-15 rad.
+_READ_V_MAX = """
+try:
+    from antagonist.model.presets import CALIBRATED_V_MAX as v_max
+except ImportError:  # a version that fits it
+    import antagonist
+    v_max = antagonist.preset("calibrated").extensor.v_max
+print(repr(v_max))
+"""
+
+
+def _same_v_max(v_max):
+    return {"params.overrides.extensor.v_max": v_max, "params.overrides.flexor.v_max": v_max}
+
+
+def _stored_v_max(tree):
+    env = dict(os.environ, PYTHONPATH=str(Path(tree).resolve() / "src"), PYTHONDONTWRITEBYTECODE="1")
+    out = subprocess.run([sys.executable, "-c", _READ_V_MAX], env=env, capture_output=True, text=True, check=True)
+    return float(out.stdout.strip().splitlines()[-1])
+
+
 STEPS_NOTE = "RK4 steps per run (grid intervals x substeps); the batch: summed over its variants"
 
 # --------------------------------------------------------------------------------------
@@ -104,7 +122,7 @@ def _kernel_entry(scenario):
     return call, lambda: np.asarray(last["res"].alpha, dtype=float), None, "antagonist.simulate (fallback)"
 
 
-def _batch_entry(n):
+def _batch_entry(n, v_max):
     import antagonist as ag
     from antagonist.scenario import read_scenario_file, scenario_from_dict, with_changes
 
@@ -118,7 +136,7 @@ def _batch_entry(n):
         break
     if simulate_batch is None:
         simulate_batch = ag.simulate_batch
-    base = with_changes(read_scenario_file(ag.bundled_scenario("fig7")), SAME_V_MAX)
+    base = with_changes(read_scenario_file(ag.bundled_scenario("fig7")), _same_v_max(v_max))
     rng = np.random.default_rng(7)
     amplitudes, stiffness = rng.uniform(1.0, 3.0, n), rng.uniform(3.0, 8.0, n)
     scenarios = [
@@ -154,14 +172,14 @@ def _worker(args):
     work = {}
     for name in args.workloads.split(","):
         if name == "batch":
-            call, alpha, steps, entry = _batch_entry(args.batch_size)
+            call, alpha, steps, entry = _batch_entry(args.batch_size, args.v_max)
             call()
             steps = steps()
         else:
             from antagonist.scenario import read_scenario_file, scenario_from_dict, with_changes
 
             data = read_scenario_file(ag.bundled_scenario("fig3-high" if name == "fig3" else "fig8"))
-            scenario = scenario_from_dict(with_changes(data, SAME_V_MAX))
+            scenario = scenario_from_dict(with_changes(data, _same_v_max(args.v_max)))
             call, alpha, steps, entry = _kernel_entry(scenario)
             call()
         np.save(Path(args.tmp) / f"{args.tag}-{name}.npy", alpha())
@@ -190,10 +208,10 @@ def _worker(args):
 class Worker:
     """One tree's worker process."""
 
-    def __init__(self, tag, tree, workloads, tmp, batch_size):
+    def __init__(self, tag, tree, workloads, tmp, batch_size, v_max):
         env = dict(os.environ, PYTHONPATH=str(Path(tree).resolve() / "src"), PYTHONDONTWRITEBYTECODE="1")
         cmd = [sys.executable, __file__, "--worker", "--tree", str(tree), "--tag", tag, "--tmp", tmp]
-        cmd += ["--workloads", ",".join(workloads), "--batch-size", str(batch_size)]
+        cmd += ["--workloads", ",".join(workloads), "--batch-size", str(batch_size), "--v-max", repr(v_max)]
         self.tag, self.tree = tag, tree
         self.proc = subprocess.Popen(cmd, env=env, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
         self.info = self._read()
@@ -274,6 +292,7 @@ def main(argv=None):
     parser.add_argument("--tag", help=argparse.SUPPRESS)
     parser.add_argument("--tmp", help=argparse.SUPPRESS)
     parser.add_argument("--workloads", help=argparse.SUPPRESS)
+    parser.add_argument("--v-max", type=float, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.worker:
         return _worker(args)
@@ -289,12 +308,13 @@ def main(argv=None):
     workloads = ["fig3", "fig8"] + (["batch"] if args.batch else [])
     started = time.perf_counter()
     print(f"machine: {_machine()}; {_load()} at the start", flush=True)
+    v_max = _stored_v_max(args.new)
     with tempfile.TemporaryDirectory() as tmp:
         workers = []
         try:
             for tag, tree in (("A", args.old), ("B", args.new)):
                 t0 = time.perf_counter()
-                workers.append(Worker(tag, tree, workloads, tmp, args.batch_size))
+                workers.append(Worker(tag, tree, workloads, tmp, args.batch_size, v_max))
                 info = workers[-1].info
                 print(
                     f"{tag}: {tree} ({_revision(tree)}), antagonist {info['version']}, ready in "

@@ -42,7 +42,7 @@ def pytest_collection_modifyitems(items):
 
 
 # The kernels most test modules share, compiled before pytest-xdist starts its workers, in
-# two processes side by side (about 95 s on 2 cores with a cold cache, nothing when warm):
+# two processes side by side (about 95 s on 2 cores with a cold cache, 3 s when warm):
 # otherwise each worker compiles them as its first test needs them, often both at once.
 WARM_UP = (
     """
