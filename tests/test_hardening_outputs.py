@@ -20,6 +20,7 @@ from pathlib import Path
 import matplotlib.figure
 import numpy as np
 import pytest
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 import antagonist.outputs as outputs
 from antagonist.cli import main
@@ -71,6 +72,13 @@ def old_folder(tmp_path: Path) -> Path:
 
 def full_disk(*_args, **_kwargs):
     raise OSError(errno.ENOSPC, "No space left on device")
+
+
+def patch_saves(monkeypatch, save):
+    """``save(self, fname, **kwargs)`` in place of every way a figure file is written: ``Figure.savefig``
+    and Agg's ``print_png``, which save_figure calls itself for a figure on a bare Agg canvas."""
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", save)
+    monkeypatch.setattr(FigureCanvasAgg, "print_png", save)
 
 
 def complete(path: Path) -> bool:
@@ -470,7 +478,7 @@ def test_full_disk_while_saving_the_figure_keeps_complete_files_only(tmp_path, m
         Path(fname).write_bytes(b"\x89PNG\r\n\x1a\n partial")
         full_disk()
 
-    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", half_then_full_disk)
+    patch_saves(monkeypatch, half_then_full_disk)
     code, _, err = call(capsys, ["run", "fig3-low", "--out", out])
     assert code == 1
     assert_one_line(err, "No space left on device")
@@ -492,17 +500,17 @@ def test_reproduce_full_disk_midway_leaves_complete_files_only(tmp_path, monkeyp
     """Fig. 2a is saved (PNG, SVG, CSV); the disk is full while saving Fig. 2b's PNG."""
     out = old_folder(tmp_path)
     old_report = (out / "REPORT.md").read_bytes()
-    savefig = matplotlib.figure.Figure.savefig
+    savefig, print_png = matplotlib.figure.Figure.savefig, FigureCanvasAgg.print_png
     saves = []
 
     def third_save_fails(self, fname, **kwargs):
         saves.append(fname)
         if len(saves) < 3:
-            return savefig(self, fname, **kwargs)
+            return (print_png if isinstance(self, FigureCanvasAgg) else savefig)(self, fname, **kwargs)
         Path(fname).write_bytes(b"\x89PNG\r\n\x1a\n partial")
         full_disk()
 
-    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", third_save_fails)
+    patch_saves(monkeypatch, third_save_fails)
     code, stdout, err = call(capsys, ["reproduce", "--params", "paper", "--no-reference-check", "--out", out])
     assert code == 1
     *progress, error = err.strip().splitlines()  # the progress lines go to stderr, before the error
@@ -519,7 +527,7 @@ def test_reproduce_full_disk_midway_leaves_complete_files_only(tmp_path, monkeyp
 
 
 def test_reproduce_that_fails_before_writing_removes_the_folder_it_made(tmp_path, monkeypatch, capsys):
-    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", full_disk)
+    patch_saves(monkeypatch, full_disk)
     code, _, err = call(capsys, ["reproduce", "--params", "calibrated", "--quiet", "--out", tmp_path / "a" / "out"])
     assert code == 1
     assert_one_line(err, "No space left on device")
@@ -591,27 +599,45 @@ def test_svg_and_png_are_byte_identical_across_processes(tmp_path):
     assert digests[0] == digests[1]
 
 
-def test_the_png_is_what_matplotlib_saves_with_its_own_layout(tmp_path):
+@pytest.mark.parametrize("with_pyplot", [True, False])
+def test_the_png_is_what_matplotlib_saves_with_its_own_layout(tmp_path, with_pyplot):
     """Rounding the layout is for the vector formats only: the PNG (saved first) is the
-    plain savefig's, byte for byte, so earlier PNGs stay valid."""
+    plain savefig's, byte for byte (at the package's zlib level), whether savefig writes it
+    (a pyplot figure) or Agg's print method in one draw (a figure on a bare Agg canvas)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from antagonist.viz.canvas import PNG_COMPRESS_LEVEL, _print_png
     from antagonist.viz.plotting import pyplot, save_figure
 
     plt = pyplot()
 
     def figure():
-        fig, axes = plt.subplots(2, 1, sharex=True, constrained_layout=True)
+        if with_pyplot:
+            fig, axes = plt.subplots(2, 1, sharex=True, constrained_layout=True)
+        else:
+            fig = Figure(constrained_layout=True)
+            FigureCanvasAgg(fig)
+            axes = fig.subplots(2, 1, sharex=True)
         t = np.linspace(0, 1, 2000)
         for ax in axes:
             ax.plot(t, np.sin(40 * t), lw=0.7)
             ax.set_ylabel("y [unit]")
+            ax.set_title("$\\alpha$ over time")
         return fig
 
     plain = figure()
-    plain.savefig(tmp_path / "plain.png", dpi=150, metadata={"Software": None})
+    plain.savefig(
+        tmp_path / "plain.png", dpi=150, metadata={"Software": None}, pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL}
+    )
     plt.close(plain)
+    probe = figure()  # which way save_figure takes
+    assert _print_png(probe, tmp_path / "probe.png", 150, {"Software": None}, {}) is not with_pyplot
+    plt.close(probe)
     ours = save_figure(figure(), tmp_path / "ours", formats=("svg", "png"))
     assert [p.suffix for p in ours] == [".svg", ".png"]  # in the order asked
     assert (tmp_path / "ours.png").read_bytes() == (tmp_path / "plain.png").read_bytes()
+    assert (tmp_path / "ours.svg").read_bytes().startswith(b"<?xml")
 
 
 def test_one_figure_saved_twice_gives_identical_svgs_and_leaves_rcparams_alone(tmp_path):

@@ -4,8 +4,9 @@
 usual (``plt.show()``, a notebook); otherwise, as in the command line, as a bare
 ``matplotlib.figure.Figure`` on the Agg canvas: no pyplot to import, no GUI, no figure
 manager that keeps it alive until it is closed. :func:`save_figure` writes each format
-atomically. Matplotlib is imported when a figure is made, not with this module. Everything
-here is importable from :mod:`antagonist.viz.plotting`, its earlier home, too.
+atomically (a figure on the Agg canvas is drawn once per format). Matplotlib is imported
+when a figure is made, not with this module. Everything here is importable from
+:mod:`antagonist.viz.plotting`, its earlier home, too.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import numpy as np
 
 from antagonist.outputs import atomic_path
 
-__all__ = ["LAYOUT_DECIMALS", "SAVE_STYLE", "VECTOR_FORMATS", "pyplot", "save_figure", "subplots"]
+__all__ = ["LAYOUT_DECIMALS", "PNG_COMPRESS_LEVEL", "SAVE_STYLE", "VECTOR_FORMATS", "pyplot", "save_figure", "subplots"]
 
 
 def pyplot():
@@ -65,6 +66,11 @@ LAYOUT_DECIMALS = 10
 #: Formats saved with the layout rounded (see :func:`_freeze_layout`).
 VECTOR_FORMATS = frozenset({"svg", "svgz", "pdf", "eps", "ps"})
 
+#: zlib level of the PNG files (Pillow's default is 6): the same pixels; on the
+#: reproduction's 27 figures level 3 encoded in 1.14 s against 1.67 s, the files 0.2 %
+#: larger (level 1: 1.12 s, 4 % larger).
+PNG_COMPRESS_LEVEL = 3
+
 
 def _freeze_layout(fig, dpi: float, *, solved: bool = False):
     """Round the axes' positions the figure's layout engine solved at ``dpi``, and switch it off.
@@ -93,7 +99,47 @@ def _freeze_layout(fig, dpi: float, *, solved: bool = False):
         for which in ("original", "active"):
             bounds = np.round(ax.get_position(original=which == "original").bounds, LAYOUT_DECIMALS)
             ax.set_position(bounds.tolist(), which=which)
-    fig.set_layout_engine("none")
+    # No layout engine at all, not "none": matplotlib's placeholder for "none" still makes
+    # savefig draw the whole figure once before printing it (as it must for a live layout
+    # engine): one of the four draws of a figure saved as PNG and SVG, for nothing.
+    import matplotlib
+
+    with matplotlib.rc_context({"figure.autolayout": False, "figure.constrained_layout.use": False}):
+        fig.set_layout_engine(None)  # None falls back to these rcParams
+
+
+_SAVE_DEFAULTS = {"savefig.facecolor": "auto", "savefig.edgecolor": "auto", "savefig.transparent": False}
+
+
+def _print_png(fig, target, dpi: float, metadata: dict, pil_kwargs: dict) -> bool:
+    """Write ``fig`` as PNG in one draw, as ``savefig`` would write it; False (nothing written) where it might differ.
+
+    ``savefig`` draws a figure that has a layout engine twice: once without rendering, to
+    solve the layout, and once to render it with the layout switched off. Agg's own print
+    method solves the layout in the draw that renders, at the same resolution, with the
+    same text extents, so the file is the same (checked byte for byte on every figure of
+    the reproduction), for one draw less (of the three a figure saved as PNG and SVG
+    then takes). Taken only for a figure on a bare Agg canvas (no pyplot window, no animated
+    artist: ``savefig`` also draws those) with matplotlib's defaults for what ``savefig``
+    adds (face and edge colour, transparency, cropping).
+    """
+    import matplotlib
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = fig.canvas
+    plain = type(canvas) is FigureCanvasAgg and canvas.manager is None and canvas.device_pixel_ratio == 1
+    rc = matplotlib.rcParams
+    if not plain or rc["savefig.bbox"] is not None or any(rc[k] != v for k, v in _SAVE_DEFAULTS.items()):
+        return False
+    if any(artist.get_animated() for artist in fig.findobj()):
+        return False
+    screen_dpi = fig.dpi
+    fig.dpi = dpi
+    try:
+        canvas.print_png(target, metadata=metadata, pil_kwargs=pil_kwargs)
+    finally:
+        fig.dpi = screen_dpi
+    return True
 
 
 def save_figure(fig, path: str | Path, *, formats=("png",), dpi: int = 150) -> list[Path]:
@@ -120,8 +166,10 @@ def save_figure(fig, path: str | Path, *, formats=("png",), dpi: int = 150) -> l
                     _freeze_layout(fig, dpi, solved=bool(raster))
                 target = base.with_suffix("." + fmt)
                 meta = {"Software": None} if fmt == "png" else {"Date": None, "Creator": None} if fmt == "svg" else {}
+                extra = {"pil_kwargs": {"compress_level": PNG_COMPRESS_LEVEL}} if fmt == "png" else {}
                 with atomic_path(target) as tmp:
-                    fig.savefig(tmp, format=fmt, dpi=dpi, metadata=meta)
+                    if not (fmt == "png" and _print_png(fig, tmp, dpi, meta, extra["pil_kwargs"])):
+                        fig.savefig(tmp, format=fmt, dpi=dpi, metadata=meta, **extra)
                 written[fmt] = target
     finally:
         if "matplotlib.pyplot" in sys.modules:  # a figure pyplot made: let it go
