@@ -105,6 +105,46 @@ def test_a_failed_step_in_a_worker_stops_the_run_and_keeps_the_steps_before_it(t
     assert lines[0].startswith("[ 1/3] Fig. 2a (paper) ")
 
 
+def started_processes():
+    """The processes of the pool start_workers started last (spawned by its first tasks)."""
+    pool = step_pool._started[-1][0]
+    deadline = time.monotonic() + 60
+    while len(pool._processes) < step_pool._started[-1][1] and time.monotonic() < deadline:
+        time.sleep(0.05)
+    return list(pool._processes.values())
+
+
+def test_workers_started_early_are_the_ones_the_run_takes(tmp_path):
+    step_pool.start_workers(1)
+    processes = started_processes()
+    assert len(processes) == 1
+    assert processes[0].is_alive()
+    steps = [Step("Fig. 2a (paper)", "fig2a", ("paper",)), Step("Fig. 2b (paper)", "fig2b", ("paper",))]
+    (tmp_path / "figures").mkdir()
+    lines = []
+    step_pool.run_steps(steps, tmp_path, Runs(("paper",)), 2, lines.append)
+    assert step_pool._started == []
+    processes[0].join(timeout=30)
+    # The run's pool was this one: the run ended it as it ends its own, the worker exiting
+    # of itself (a pool the run had not taken would have been terminated: SIGTERM).
+    assert processes[0].exitcode == 0
+    assert [line.split("  ")[0] for line in lines] == ["[ 1/2] Fig. 2a (paper)", "[ 2/2] Fig. 2b (paper)"]
+    assert len(files(tmp_path)) == 6
+
+
+def test_workers_started_early_end_when_discarded_or_too_few():
+    step_pool.start_workers(1)
+    first = started_processes()
+    step_pool.start_workers(2)  # a second start ends the first workers
+    second = started_processes()
+    assert len(second) == 2
+    step_pool.discard_workers()
+    assert step_pool._started == []
+    for process in first + second:
+        process.join(timeout=30)
+        assert process.exitcode == -signal.SIGTERM
+
+
 @pytest.mark.skipif(not hasattr(os, "killpg"), reason="sends Ctrl-C to a process group")
 def test_ctrl_c_stops_the_workers_and_leaves_complete_files_only(tmp_path):
     out = tmp_path / "out"

@@ -7,8 +7,8 @@ import os
 
 from antagonist.cli.common import print_json, say, stdout_to_stderr
 
-# antagonist.experiments.step_pool.MAX_JOBS, spelled out: importing it loads numba and
-# matplotlib, which the parser should not pay for. test_reproduce_parallel keeps them equal.
+# antagonist.experiments.step_pool.MAX_JOBS, spelled out: the parser imports no more than it
+# needs. test_reproduce_parallel keeps them equal.
 MAX_JOBS = 64
 
 
@@ -74,21 +74,31 @@ def add_parser(subparsers):
     return p
 
 
+#: Most workers started before the experiments are imported (the reproduction has 21 or more steps).
+EARLY_WORKERS = 15
+
+
 def command(args) -> int:
+    from antagonist.experiments import step_pool
     from antagonist.outputs import check_folder
 
     check_folder(args.out)  # before importing the experiments (numba, matplotlib)
-    from antagonist.experiments.reproduction import reproduce
+    jobs = args.jobs or available_cores()
+    step_pool.start_workers(min(jobs - 1, EARLY_WORKERS))  # they import while this process does
+    try:
+        from antagonist.experiments.reproduction import reproduce
 
-    with stdout_to_stderr(args.json):
-        result = reproduce(
-            args.out,
-            args.params,
-            progress=None if args.quiet else say,
-            check_reference=not args.no_reference_check,
-            jobs=args.jobs or available_cores(),
-            beyond=not args.paper_only,
-        )
+        with stdout_to_stderr(args.json):
+            result = reproduce(
+                args.out,
+                args.params,
+                progress=None if args.quiet else say,
+                check_reference=not args.no_reference_check,
+                jobs=jobs,
+                beyond=not args.paper_only,
+            )
+    finally:
+        step_pool.discard_workers()
     if args.json:
         print_json(
             {

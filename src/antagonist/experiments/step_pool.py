@@ -28,13 +28,16 @@ import tempfile
 import threading
 from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from antagonist.errors import AntagonistError, ValidationError
-from antagonist.experiments.reproduction_steps import FIGURES, Step, StepOutput, run_step, step_cost
-from antagonist.experiments.runs import Runs
 from antagonist.keypaths import brief
 
-__all__ = ["MAX_JOBS", "check_jobs", "progress_line", "run_steps"]
+if TYPE_CHECKING:  # the steps import numba and matplotlib: start_workers runs before they are imported
+    from antagonist.experiments.reproduction_steps import Step, StepOutput
+    from antagonist.experiments.runs import Runs
+
+__all__ = ["MAX_JOBS", "check_jobs", "discard_workers", "progress_line", "run_steps", "start_workers"]
 
 #: Most processes running steps at once (there are about 30 steps; each worker holds its
 #: own compiled kernels and matplotlib, about 200 MB).
@@ -53,14 +56,64 @@ def progress_line(done: int, total: int, step: Step, output: StepOutput) -> str:
     return f"[{done:2d}/{total}] {step.label:<40} {output.seconds:5.1f} s"
 
 
+_started: list = []  # the pool start_workers started, until run_steps takes it or discard_workers ends it
+
+
+def start_workers(workers: int) -> None:
+    """Start ``workers`` worker processes now, for the next :func:`run_steps` with ``workers + 1`` jobs.
+
+    A spawned worker takes about a second to import what the steps need; started before
+    this process imports the same (the command line does this first), both import at
+    once on two cores. :func:`run_steps` takes them if it needs no more (otherwise it ends
+    them and starts its own); :func:`discard_workers` ends them if no run follows.
+    """
+    discard_workers()
+    if workers < 1:
+        return
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    # 'spawn', not a fork: a fork copies this process's other threads (numba's, the
+    # BLAS library's) mid-state. The workers start with Ctrl-C ignored (inherited
+    # through exec), so that one pressed while they import prints no traceback of
+    # theirs; this process handles it.
+    with _sigint_ignored():
+        pool = ProcessPoolExecutor(
+            workers, mp_context=multiprocessing.get_context("spawn"), initializer=_start_worker, initargs=(os.getpid(),)
+        )
+        for _ in range(workers):  # each submission starts one worker (a task that does nothing)
+            pool.submit(int)
+    _started.append((pool, workers))
+
+
+def discard_workers() -> None:
+    """End the workers :func:`start_workers` started, if :func:`run_steps` did not take them."""
+    while _started:
+        _stop(_started.pop()[0], kill=True)
+
+
+def _take_workers(workers: int):
+    """The pool :func:`start_workers` started if it has at least ``workers`` processes (the
+    others stay idle), else a new one of ``workers``."""
+    if _started and _started[-1][1] >= workers:
+        return _started.pop()[0]
+    discard_workers()
+    start_workers(workers)
+    return _started.pop()[0]
+
+
 def run_steps(steps: list[Step], out: Path, runs: Runs, jobs: int, say: Callable[[str], None]) -> list[StepOutput]:
     """Run ``steps`` into the folder ``out``; their outputs in the order of ``steps``.
 
     ``jobs``: processes running steps at once (this one and ``jobs − 1`` workers; at most
-    one per step). ``say`` receives one progress line per step, in the order of ``steps``.
+    one per step; those :func:`start_workers` started, if enough). ``say`` receives one
+    progress line per step, in the order of ``steps``.
     """
+    from antagonist.experiments.reproduction_steps import run_step
+
     workers = min(check_jobs(jobs), len(steps)) - 1
     if workers < 1:
+        discard_workers()
         outputs = []
         for i, step in enumerate(steps, 1):
             outputs.append(run_step(step, runs, out))
@@ -77,6 +130,8 @@ class _Pool:
         self.outputs: list[StepOutput | None] = [None] * len(steps)
         self.committed = 0  # steps before this one are moved into place
         self.untaken = set(range(len(steps)))
+        from antagonist.experiments.reproduction_steps import step_cost
+
         self.by_cost = sorted(range(len(steps)), key=lambda i: -step_cost(steps[i]))
         self.lock = threading.Lock()
         self.finished: queue.Queue = queue.Queue()  # (index, StepOutput or exception) from the workers
@@ -93,28 +148,17 @@ class _Pool:
             return i
 
     def run(self) -> list[StepOutput]:
-        import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor
+        from antagonist.experiments.reproduction_steps import FIGURES, run_step
 
         self.stage = Path(tempfile.mkdtemp(prefix=".staging-", dir=self.out))
         pool = feeder = None
         try:
             (self.stage / FIGURES).mkdir()
-            # 'spawn', not a fork: a fork copies this process's other threads (numba's, the
-            # BLAS library's) mid-state. The workers start with Ctrl-C ignored (inherited
-            # through exec), so that one pressed while they import prints no traceback of
-            # theirs; this process handles it.
-            with _sigint_ignored():
-                pool = ProcessPoolExecutor(
-                    self.workers,
-                    mp_context=multiprocessing.get_context("spawn"),
-                    initializer=_start_worker,
-                    initargs=(os.getpid(),),
-                )
-                first = {}
-                for _ in range(self.workers):  # each submission starts one worker
-                    if (i := self.take()) is not None:
-                        first[self.submit(pool, i)] = i
+            pool = _take_workers(self.workers)
+            first = {}
+            for _ in range(self.workers):
+                if (i := self.take()) is not None:
+                    first[self.submit(pool, i)] = i
             feeder = threading.Thread(target=self.feed, args=(pool, first), name="antagonist-steps", daemon=True)
             feeder.start()
             for i in range(len(self.steps)):
@@ -219,6 +263,8 @@ def _start_worker(parent: int):
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     die_with_parent(parent)
+    import antagonist.experiments.reproduction_steps  # noqa: F401 - what every step needs, while the parent starts
+
     # The last exit handler (the first registered): the worker's results have gone through
     # the pipe by then, and its files are closed; skipping the teardown of its modules
     # (numba's, matplotlib's: about 0.3 s of CPU) ends it that much sooner, and the pool's
@@ -235,6 +281,9 @@ def _end_now():
 
 def _work(step: Step, stage: str, params: tuple[str, ...]) -> StepOutput:
     """Run ``step`` in a worker, with this worker's cache of runs."""
+    from antagonist.experiments.reproduction_steps import run_step
+    from antagonist.experiments.runs import Runs
+
     if params not in _RUNS:
         _RUNS[params] = Runs(params)
     return run_step(step, _RUNS[params], Path(stage))
