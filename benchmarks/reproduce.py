@@ -11,7 +11,9 @@ Each configuration is run once to warm up (the compiled kernels are cached after
 then ``--runs`` times, the configurations interleaved so that a change in the machine's
 load falls on all of them alike. Every run is a fresh process (``python -c`` calling the
 command line's ``main``, so that older versions without ``python -m antagonist`` run the
-same way), timed from outside: interpreter start, imports and all. It prints a markdown
+same way), timed from outside: interpreter start, imports and all. Python's bytecode is
+cached as by default (``PYTHONDONTWRITEBYTECODE`` is dropped from the runs' environment:
+with it, every process compiled the package's modules anew, about 0.1 s each). It prints a markdown
 table of the median, the fastest and the slowest wall time, and the speed-up of each
 (the first configuration's median over its median), and the median CPU time (user and
 system, the workers' included), which the load changes less. The load average is printed
@@ -42,6 +44,7 @@ def run_once(src: Path, jobs: int | None, out: Path, extra: tuple[str, ...] = ()
     if jobs is not None:
         args += ["--jobs", str(jobs)]
     env = dict(os.environ, PYTHONPATH=str(src))
+    env.pop("PYTHONDONTWRITEBYTECODE", None)  # warm: the bytecode cached too, as Python does by default
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     started = time.perf_counter()
     subprocess.run(args, env=env, check=True, stdout=subprocess.DEVNULL)
