@@ -148,3 +148,31 @@ def test_dataframe_and_csv(tmp_path):
     assert list(back.columns) == res.names
     np.testing.assert_allclose(back["alpha"], res.alpha, rtol=1e-11)
     assert not list(tmp_path.glob("*.part"))
+
+
+@pytest.mark.parametrize("name", ["fig7", "fig8-activation"])
+def test_signals_without_the_muscles_outputs_are_the_others_unchanged(name):
+    """Asked for no muscle output (a sweep's metrics), run_variants skips the muscles' curves:
+    what it returns equals simulate's signals bit for bit, and no muscle signal is computed."""
+    from antagonist.engine.batch import _run_chunk, run_variants
+    from antagonist.engine.prepare import prepare
+    from antagonist.engine.signals import run_signals
+    from antagonist.engine.system import MUSCLE_OUTPUTS, OUTPUT_SIGNALS
+
+    sc = ag.load_scenario(ag.bundled_scenario(name)).replace(duration=0.5)
+    full = ag.simulate(sc)
+    others = ["alpha", "omega", *(n for n in OUTPUT_SIGNALS if n not in MUSCLE_OUTPUTS)]
+    for names in (others, [*others, "stiffness"]):
+        ((time, signals, error),) = run_variants([sc], names)  # at the full recording rate
+        assert error == ""
+        at = np.searchsorted(time, full.time)  # simulate's samples (its output rate)
+        np.testing.assert_array_equal(time[at], full.time)
+        assert sorted(signals) == sorted(names)
+        for n in names:
+            assert np.array_equal(signals[n][at], full.signals[n]), n
+    plan = prepare(sc)
+    states, excitations, control, _, _ = _run_chunk([plan])
+    lean = run_signals(plan, plan.samples, states[0], excitations[0], control[0], muscles=False)
+    assert set(lean) == set(full.signals) - set(MUSCLE_OUTPUTS)
+    for n in lean:
+        assert np.array_equal(lean[n][at], full.signals[n]), n

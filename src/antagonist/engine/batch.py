@@ -28,7 +28,7 @@ from antagonist.engine.guards import MB, check_run_size
 from antagonist.engine.lane_batch import lane_groups, record_type_key, run_lane_group
 from antagonist.engine.prepare import RunPlan, prepare
 from antagonist.engine.results import SIGNAL_LONG_NAMES, SIGNAL_UNITS, flat_fields
-from antagonist.engine.signals import load_signal_names, run_signals
+from antagonist.engine.signals import MUSCLE_OUTPUTS, load_signal_names, run_signals
 from antagonist.errors import ValidationError
 from antagonist.inputs.schedule import ScheduleDrive
 from antagonist.scenario.core import Scenario, SolverOptions
@@ -343,7 +343,8 @@ def variant_signals(plan: RunPlan, states, excitations, control, names) -> dict[
             continue  # a controller's signal asked of an open-loop variant: left NaN
         else:
             if derived is None:
-                derived = run_signals(plan, plan.samples, states, excitations, control)
+                muscles = any(n in MUSCLE_OUTPUTS for n in names)  # most of their cost: only if asked for
+                derived = run_signals(plan, plan.samples, states, excitations, control, muscles)
             if name not in derived:
                 raise ValidationError("signals", f"unknown signal {name!r}; known: {', '.join(derived)}")
             out[name] = derived[name]

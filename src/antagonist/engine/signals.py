@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 from antagonist.engine.prepare import RunPlan
-from antagonist.engine.system import OUTPUT_SIGNALS, outputs_over_samples_kernel
+from antagonist.engine.system import MUSCLE_OUTPUTS, OUTPUT_SIGNALS, outputs_over_samples_kernel
 
-__all__ = ["load_signal_names", "run_signals", "signal_names"]
+__all__ = ["MUSCLE_OUTPUTS", "load_signal_names", "run_signals", "signal_names"]
 
 
 def load_signal_names(loads) -> list[str]:
@@ -32,13 +32,16 @@ def signal_names(plan: RunPlan) -> list[str]:
     return names
 
 
-def run_signals(plan: RunPlan, samples, states, excitations, control) -> dict[str, np.ndarray]:
+def run_signals(plan: RunPlan, samples, states, excitations, control, muscles: bool = True) -> dict[str, np.ndarray]:
     """The named signals of a run from its recorded states, excitations and drive signals.
 
     The state entries come first (``alpha``, ``omega``), then the activations at the
     muscles (``a1``, ``a2``: the states of the activation dynamics, or the excitations
     when those are off), the excitations ``u1``, ``u2`` when the activation dynamics are
-    on, the plant's outputs, each load's torque, and the drive's own signals.
+    on, the plant's outputs, each load's torque, and the drive's own signals. Without
+    ``muscles``, the outputs that evaluate the muscles' curves (forces, torque, stiffness,
+    viscosity: :data:`~antagonist.engine.system.MUSCLE_OUTPUTS`) are left out, and not
+    computed; every other signal is the same.
     """
     acting = _acting_loads(plan)
     length = plan.scenario.plant.joint.length
@@ -49,7 +52,7 @@ def run_signals(plan: RunPlan, samples, states, excitations, control) -> dict[st
     states = np.ascontiguousarray(states)
     excitations = np.ascontiguousarray(excitations)
     run = plan.run
-    outputs_over_samples_kernel(samples, states, excitations, run.system, run.loads, owner, out, per_load)
+    outputs_over_samples_kernel(samples, states, excitations, run.system, run.loads, owner, out, per_load, muscles)
     signals = {
         "alpha": states[:, 0].copy(),
         "omega": states[:, 1].copy(),
@@ -63,7 +66,8 @@ def run_signals(plan: RunPlan, samples, states, excitations, control) -> dict[st
         part = plan.layout.slices["tendon"]
         for j, state in zip(range(part.start, part.stop), plan.layout.states[part], strict=True):
             signals[state.name] = states[:, j].copy()
-    signals.update({name: out[:, j].copy() for j, name in enumerate(OUTPUT_SIGNALS) if j >= 2})
+    skip = () if muscles else MUSCLE_OUTPUTS
+    signals.update({name: out[:, j].copy() for j, name in enumerate(OUTPUT_SIGNALS) if j >= 2 and name not in skip})
     for j, name in enumerate(load_signal_names(acting)):
         signals[name] = per_load[:, j].copy()
     for j, name in enumerate(plan.kind.signals):

@@ -54,6 +54,7 @@ from antagonist.model.tendon import (
 )
 
 __all__ = [
+    "MUSCLE_OUTPUTS",
     "OUTPUT_SIGNALS",
     "SystemConstants",
     "contacts_kernel",
@@ -261,19 +262,28 @@ OUTPUT_SIGNALS = (
     "limit_torque",
     "load_torque",
 )
+#: The :data:`OUTPUT_SIGNALS` that evaluate the muscles' curves (``out[2:7]``), most of the
+#: cost of :func:`system_outputs_kernel`.
+MUSCLE_OUTPUTS = OUTPUT_SIGNALS[2:7]
 
 
 @array_kernel
-def system_outputs_kernel(t, x, held, sc, loads, row_owner, out, per_load):
+def system_outputs_kernel(t, x, held, sc, loads, row_owner, out, per_load, muscles):
     """The recorded signals at time t, state x and held command: :data:`OUTPUT_SIGNALS` into
-    ``out``, and each load's torque into ``per_load[row_owner[k]]`` (summed over its rows)."""
+    ``out``, and each load's torque into ``per_load[row_owner[k]]`` (summed over its rows).
+
+    Without ``muscles``, the :data:`MUSCLE_OUTPUTS` are left NaN (the others are the same).
+    """
     pc = sc.plant
     r = pc.r
     alpha, omega = x[0], x[1]
     a1, a2 = muscle_activations_kernel(x, held[0], held[1], sc)
     out[0] = a1
     out[1] = a2
-    if sc.tendon_at >= 0:
+    if not muscles:
+        for j in range(2, 7):
+            out[j] = math.nan
+    elif sc.tendon_at >= 0:
         tendon_outputs_kernel(alpha, a1, a2, x[sc.tendon_at], x[sc.tendon_at + 1], pc, sc.tendon, out)
     else:
         out[2] = muscle_force_kernel(pc.extensor.l_off + r * alpha, -r * omega, a1, pc.extensor)
@@ -316,10 +326,10 @@ def tendon_outputs_kernel(alpha, a1, a2, f1, f2, pc, tc, out):
 
 
 @loop_kernel
-def outputs_over_samples_kernel(t, states, excitations, sc, loads, row_owner, out, per_load):
+def outputs_over_samples_kernel(t, states, excitations, sc, loads, row_owner, out, per_load, muscles):
     """:func:`system_outputs_kernel` at every recorded sample."""
     for i in range(t.size):
-        system_outputs_kernel(t[i], states[i], excitations[i], sc, loads, row_owner, out[i], per_load[i])
+        system_outputs_kernel(t[i], states[i], excitations[i], sc, loads, row_owner, out[i], per_load[i], muscles)
 
 
 @loop_kernel
