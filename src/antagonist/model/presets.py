@@ -18,6 +18,8 @@
 
 from __future__ import annotations
 
+import functools
+
 from antagonist.errors import ValidationError
 from antagonist.model.paper import TABLE_1, TABLE_2
 from antagonist.model.parameters import JointParams, MuscleParams, PlantParams
@@ -32,6 +34,10 @@ CALIBRATION = {"targets": {"max_viscosity": TABLE_1["B_max"]}, "free": [("extens
 CALIBRATED_V_MAX = 9.264345909447941
 
 
+# The presets are frozen (immutable all the way down), so one instance of each serves every
+# caller: building and validating one took 0.6 ms, paid by every scenario file read (a
+# sweep of 10,000 points read 10,000).
+@functools.cache
 def paper_plant() -> PlantParams:
     """The plant with every value as printed (Tables 1 and 2, section 2.1)."""
     # JointParams' defaults are Table 1 and the working range of section 2.1.
@@ -40,6 +46,7 @@ def paper_plant() -> PlantParams:
     )
 
 
+@functools.cache
 def calibrated_plant() -> PlantParams:
     """The paper plant with V_max set to the fit of Table 1's B_max (see the module docstring)."""
     return paper_plant().replace({"extensor.v_max": CALIBRATED_V_MAX, "flexor.v_max": CALIBRATED_V_MAX})
