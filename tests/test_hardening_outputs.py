@@ -20,7 +20,6 @@ from pathlib import Path
 import matplotlib.figure
 import numpy as np
 import pytest
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 import antagonist.outputs as outputs
 from antagonist.cli import main
@@ -75,10 +74,17 @@ def full_disk(*_args, **_kwargs):
 
 
 def patch_saves(monkeypatch, save):
-    """``save(self, fname, **kwargs)`` in place of every way a figure file is written: ``Figure.savefig``
-    and Agg's ``print_png``, which save_figure calls itself for a figure on a bare Agg canvas."""
+    """``save(figure, fname, **savefig_kwargs)`` in place of every way save_figure writes a figure
+    file: ``Figure.savefig``, and the PNG of a figure on a bare Agg canvas, which it writes with
+    Agg's print method itself (``canvas._print_png``), so that each file is one call of ``save``."""
+    import antagonist.viz.canvas as canvas
+
+    def png(fig, target, dpi, metadata, pil_kwargs):
+        save(fig, target, format="png", dpi=dpi, metadata=metadata, pil_kwargs=pil_kwargs)
+        return True
+
     monkeypatch.setattr(matplotlib.figure.Figure, "savefig", save)
-    monkeypatch.setattr(FigureCanvasAgg, "print_png", save)
+    monkeypatch.setattr(canvas, "_print_png", png)
 
 
 def complete(path: Path) -> bool:
@@ -500,13 +506,13 @@ def test_reproduce_full_disk_midway_leaves_complete_files_only(tmp_path, monkeyp
     """Fig. 2a is saved (PNG, SVG, CSV); the disk is full while saving Fig. 2b's PNG."""
     out = old_folder(tmp_path)
     old_report = (out / "REPORT.md").read_bytes()
-    savefig, print_png = matplotlib.figure.Figure.savefig, FigureCanvasAgg.print_png
+    savefig = matplotlib.figure.Figure.savefig
     saves = []
 
     def third_save_fails(self, fname, **kwargs):
         saves.append(fname)
         if len(saves) < 3:
-            return (print_png if isinstance(self, FigureCanvasAgg) else savefig)(self, fname, **kwargs)
+            return savefig(self, fname, **kwargs)
         Path(fname).write_bytes(b"\x89PNG\r\n\x1a\n partial")
         full_disk()
 
