@@ -132,7 +132,21 @@ def test_workers_started_early_are_the_ones_the_run_takes(tmp_path):
     assert len(files(tmp_path)) == 6
 
 
-def test_workers_started_early_end_when_discarded_or_too_few():
+def test_too_few_workers_started_early_are_replaced(tmp_path):
+    step_pool.start_workers(1)
+    early = started_processes()
+    steps = [Step(f"Fig. 2{x} ({p})", f"fig2{x}", (p,)) for p in ("paper", "calibrated") for x in "ab"][:3]
+    (tmp_path / "figures").mkdir()
+    lines = []
+    step_pool.run_steps(steps, tmp_path, Runs(("paper", "calibrated")), 3, lines.append)  # needs 2 workers
+    early[0].join(timeout=30)
+    assert early[0].exitcode == -signal.SIGTERM  # ended, not used
+    assert step_pool._started == []
+    assert len(lines) == 3
+    assert len(files(tmp_path)) == 9
+
+
+def test_workers_started_early_end_when_started_again_or_discarded():
     step_pool.start_workers(1)
     first = started_processes()
     step_pool.start_workers(2)  # a second start ends the first workers

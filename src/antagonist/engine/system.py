@@ -262,9 +262,11 @@ OUTPUT_SIGNALS = (
     "limit_torque",
     "load_torque",
 )
-#: The :data:`OUTPUT_SIGNALS` that evaluate the muscles' curves (``out[2:7]``), most of the
-#: cost of :func:`system_outputs_kernel`.
-MUSCLE_OUTPUTS = OUTPUT_SIGNALS[2:7]
+# Where the outputs that evaluate the muscles' curves lie in OUTPUT_SIGNALS: [first, end).
+_MUSCLES_FIRST, _MUSCLES_END = 2, 7
+#: The :data:`OUTPUT_SIGNALS` that evaluate the muscles' curves, most of the cost of
+#: :func:`system_outputs_kernel`.
+MUSCLE_OUTPUTS = OUTPUT_SIGNALS[_MUSCLES_FIRST:_MUSCLES_END]
 
 
 @array_kernel
@@ -281,7 +283,7 @@ def system_outputs_kernel(t, x, held, sc, loads, row_owner, out, per_load, muscl
     out[0] = a1
     out[1] = a2
     if not muscles:
-        for j in range(2, 7):
+        for j in range(_MUSCLES_FIRST, _MUSCLES_END):
             out[j] = math.nan
     elif sc.tendon_at >= 0:
         tendon_outputs_kernel(alpha, a1, a2, x[sc.tendon_at], x[sc.tendon_at + 1], pc, sc.tendon, out)

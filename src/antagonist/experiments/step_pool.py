@@ -97,8 +97,7 @@ def _take_workers(workers: int):
     others stay idle), else a new one of ``workers``."""
     if _started and _started[-1][1] >= workers:
         return _started.pop()[0]
-    discard_workers()
-    start_workers(workers)
+    start_workers(workers)  # ends the ones started before
     return _started.pop()[0]
 
 

@@ -166,9 +166,10 @@ def save_figure(fig, path: str | Path, *, formats=("png",), dpi: int = 150) -> l
                     _freeze_layout(fig, dpi, solved=bool(raster))
                 target = base.with_suffix("." + fmt)
                 meta = {"Software": None} if fmt == "png" else {"Date": None, "Creator": None} if fmt == "svg" else {}
-                extra = {"pil_kwargs": {"compress_level": PNG_COMPRESS_LEVEL}} if fmt == "png" else {}
+                png = {"compress_level": PNG_COMPRESS_LEVEL}
+                extra = {"pil_kwargs": png} if fmt == "png" else {}
                 with atomic_path(target) as tmp:
-                    if not (fmt == "png" and _print_png(fig, tmp, dpi, meta, extra["pil_kwargs"])):
+                    if not (fmt == "png" and _print_png(fig, tmp, dpi, meta, png)):
                         fig.savefig(tmp, format=fmt, dpi=dpi, metadata=meta, **extra)
                 written[fmt] = target
     finally:
